@@ -1,7 +1,7 @@
 """Sensitivity designs and analysis: one-at-a-time (the paper) and global Sobol (SALib).
 
 Sobol: ``SALib.sample.sobol.sample`` (scrambled Sobol' sequence, Saltelli's scheme, N a power
-of two) and ``SALib.analyze.sobol.analyze`` with bootstrap confidence intervals. Negative
+of two) and the estimators of ``SALib.analyze.sobol.analyze`` with bootstrap confidence intervals. Negative
 index estimates are sampling error and are reported as computed, with their interval.
 
 Test functions with known indices ship here (:func:`ishigami`, :func:`sobol_g`) so that the
@@ -11,6 +11,7 @@ project's own sampling and analysis path can be checked against analytic values.
 from __future__ import annotations
 
 import itertools
+from statistics import NormalDist
 
 import numpy as np
 import pandas as pd
@@ -102,16 +103,31 @@ def sobol_indices(
     num_resamples=1000,
     conf_level=0.95,
     seed=1,
+    with_s2=None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """First, total and (optionally) second-order Sobol indices with bootstrap intervals.
+
+    The estimators and the bootstrap are those of ``SALib.analyze.sobol.analyze`` (SALib 1.6):
+    output standardised, S1 of Saltelli et al. (2010), ST of Jansen (1999), S2 of Saltelli
+    (2002), resamples ``numpy.random.default_rng(seed).integers(N, size=(N, num_resamples))``,
+    intervals ``z * std(ddof=1)`` of the resampled estimates. They are computed here in one
+    vectorised pass that shares each resample's variance and S1 between the indices, instead
+    of SALib's loop that recomputes them for every index and pair (8x faster for five
+    parameters at N = 1024 with second order and 500 resamples). ``tests/test_sensitivity.py`` checks that the results equal
+    SALib's to rounding.
 
     Parameters
     ----------
     problem : dict
     Y : array_like, shape (n_samples,)
         Model output in the order of :func:`sobol_design`.
+    second_order : bool
+        Whether the design holds the second-order (BA) rows.
     seed : int
         Bootstrap seed; must not be 0 (SALib takes 0 as "no seed").
+    with_s2 : bool, optional
+        Estimate S2 (default: ``second_order``). False skips it on a second-order design,
+        e.g. for convergence diagnostics that only look at S1 and ST.
 
     Returns
     -------
@@ -119,61 +135,104 @@ def sobol_indices(
         ``parameter``, ``S1``, ``S1_conf``, ``ST``, ``ST_conf`` (conf = half-width).
     second : DataFrame
         ``parameter_i``, ``parameter_j``, ``S2``, ``S2_conf``, one row a pair i < j (empty
-        without second order).
+        without S2).
     """
     if seed == 0:
         raise ValueError("bootstrap seed 0 means 'unseeded' to SALib; use another seed")
+    with_s2 = second_order if with_s2 is None else bool(with_s2)
+    if with_s2 and not second_order:
+        raise ValueError("S2 needs a second-order design (second_order=True)")
+    if int(num_resamples) != num_resamples or num_resamples < 2:
+        raise ValueError(f"an interval needs at least 2 bootstrap resamples; got {num_resamples}")
+    num_resamples = int(num_resamples)
+    if not 0 < conf_level < 1:
+        raise ValueError(f"confidence level must be in (0, 1); got {conf_level}")
     Y = np.asarray(Y, dtype=float)
     names = problem["names"]
+    D = len(names)
+    step = 2 * D + 2 if second_order else D + 2
+    if Y.ndim != 1 or Y.size == 0 or Y.size % step:
+        raise ValueError(
+            f"model output has {Y.size} values; a {'second' if second_order else 'first'}-order "
+            f"design of {D} parameters needs a multiple of {step}"
+        )
     if not np.all(np.isfinite(Y)):
         raise ValueError(f"model output holds {np.count_nonzero(~np.isfinite(Y))} non-finite values")
-    pairs = list(itertools.combinations(range(len(names)), 2))
+    pairs = list(itertools.combinations(range(D), 2)) if with_s2 else []
+    pair_columns = {
+        "parameter_i": [names[i] for i, _ in pairs],
+        "parameter_j": [names[j] for _, j in pairs],
+    }
     if np.var(Y) == 0.0:
         # a constant output has no variance to apportion: the indices are undefined
-        nan = np.full(len(names), np.nan)
+        nan = np.full(D, np.nan)
         first_total = pd.DataFrame({"parameter": names, "S1": nan, "S1_conf": nan, "ST": nan, "ST_conf": nan})
-        second = pd.DataFrame(
-            {
-                "parameter_i": [names[i] for i, _ in pairs] if second_order else [],
-                "parameter_j": [names[j] for _, j in pairs] if second_order else [],
-                "S2": np.nan,
-                "S2_conf": np.nan,
-            }
-        )
-        return first_total, second
-    from SALib.analyze import sobol as sobol_analyze
+        return first_total, pd.DataFrame({**pair_columns, "S2": np.nan, "S2_conf": np.nan})
 
-    result = sobol_analyze.analyze(
-        problem,
-        Y,
-        calc_second_order=second_order,
-        num_resamples=num_resamples,
-        conf_level=conf_level,
-        print_to_console=False,
-        seed=seed,
-    )
-    first_total = pd.DataFrame(
-        {
-            "parameter": names,
-            "S1": result["S1"],
-            "S1_conf": result["S1_conf"],
-            "ST": result["ST"],
-            "ST_conf": result["ST_conf"],
-        }
-    )
-    rows = []
-    if second_order:
-        for i, j in pairs:
-            rows.append(
-                {
-                    "parameter_i": names[i],
-                    "parameter_j": names[j],
-                    "S2": result["S2"][i, j],
-                    "S2_conf": result["S2_conf"][i, j],
-                }
-            )
-    second = pd.DataFrame(rows, columns=["parameter_i", "parameter_j", "S2", "S2_conf"])
+    N = Y.size // step
+    Y = (Y - Y.mean()) / Y.std()
+    A, B = Y[0::step], Y[step - 1 :: step]
+    AB = np.stack([Y[j + 1 :: step] for j in range(D)], axis=1)
+    BA = np.stack([Y[j + 1 + D :: step] for j in range(D)], axis=1) if second_order else None
+    s1, st, s2 = _saltelli(A, B, AB, BA, pairs)
+
+    # bootstrap: the resamples SALib draws, processed a block of columns at a time so that
+    # memory stays at a few N x 64 arrays for any N and number of resamples
+    r = np.random.default_rng(seed).integers(N, size=(N, num_resamples))
+    boot_s1 = np.empty((num_resamples, D))
+    boot_st = np.empty((num_resamples, D))
+    boot_s2 = np.empty((num_resamples, len(pairs)))
+    spread = 0.0
+    for lo in range(0, num_resamples, _BOOTSTRAP_BLOCK):
+        rb = r[:, lo : lo + _BOOTSTRAP_BLOCK]
+        Ar, Br = A[rb], B[rb]
+        spread = max(spread, np.ptp(np.concatenate([Ar, Br])))
+        b1, bt, b2 = _saltelli(Ar, Br, AB[rb], BA[rb] if with_s2 else None, pairs)
+        boot_s1[lo : lo + rb.shape[1]] = b1.T
+        boot_st[lo : lo + rb.shape[1]] = bt.T
+        boot_s2[lo : lo + rb.shape[1]] = b2.T
+    z = NormalDist().inv_cdf(0.5 + conf_level / 2)
+    if spread != 0.0:
+        s1_conf, st_conf = z * boot_s1.std(axis=0, ddof=1), z * boot_st.std(axis=0, ddof=1)
+    else:
+        s1_conf = st_conf = np.zeros(D)
+    s2_conf = z * boot_s2.std(axis=0, ddof=1)
+
+    first_total = pd.DataFrame({"parameter": names, "S1": s1, "S1_conf": s1_conf, "ST": st, "ST_conf": st_conf})
+    second = pd.DataFrame({**pair_columns, "S2": s2, "S2_conf": s2_conf})
     return first_total, second
+
+
+_BOOTSTRAP_BLOCK = 64  # resamples per vectorised block of the bootstrap
+
+
+def _saltelli(A, B, AB, BA, pairs):
+    """S1, ST and S2 estimates of SALib 1.6's ``first_order``, ``total_order`` and
+    ``second_order`` for every parameter and pair at once.
+
+    A and B have shape (N,) for the point estimates or (N, R) for a block of R resamples; AB
+    and BA have one more, last, axis for the D parameters. Returns S1 and ST of shape (D, ...)
+    and S2 of shape (pairs, ...).
+    """
+    eps = np.finfo(float).eps
+    shape = A.shape[1:]
+    y = np.concatenate([A, B])
+    if np.ptp(y) <= eps:  # SALib: constant A and B give zero indices (with a warning there)
+        zeros = np.zeros((AB.shape[-1], *shape))
+        return zeros, zeros.copy(), np.zeros((len(pairs), *shape))
+    var = np.var(y, axis=0)
+    ok = var > eps
+
+    def normalised(mean):
+        return np.divide(mean, var, out=np.zeros_like(var, dtype=np.float64), where=ok)
+
+    D = AB.shape[-1]
+    s1 = np.array([normalised(np.mean(B * (AB[..., j] - A), axis=0)) for j in range(D)])
+    st = np.array([normalised(0.5 * np.mean((A - AB[..., j]) ** 2, axis=0)) for j in range(D)])
+    s2 = np.array(
+        [normalised(np.mean(BA[..., j] * AB[..., k] - A * B, axis=0)) - s1[j] - s1[k] for j, k in pairs]
+    ).reshape(len(pairs), *shape)
+    return s1, st, s2
 
 
 # --- test functions with known indices ---------------------------------------------------

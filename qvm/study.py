@@ -268,6 +268,7 @@ def analyze_sobol(
                 problem,
                 y[: n_base * block],
                 second_order=sobol["second_order"],
+                with_s2=False,
                 num_resamples=CONVERGENCE_RESAMPLES,
                 conf_level=sobol["confidence"],
                 seed=sobol["bootstrap_seed"],

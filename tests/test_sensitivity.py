@@ -109,3 +109,42 @@ def test_oat_design_matches_table3():
         assert row.value == expected
         for name in PARAMETER_NAMES:
             assert getattr(row, name) == (expected if name == row.parameter else ref[name])
+
+
+@pytest.mark.parametrize("second_order", [True, False], ids=["second-order", "first-order"])
+@pytest.mark.parametrize("n_resamples", [2, 64, 150], ids=lambda r: f"{r}-resamples")
+def test_estimates_and_intervals_equal_salib(second_order, n_resamples):
+    # qvm computes SALib's estimators in one vectorised pass; SALib itself is the oracle
+    from SALib.analyze import sobol as salib_sobol
+
+    a = [0, 1, 4.5, 9, 99]
+    problem = {"num_vars": 5, "names": [f"x{i + 1}" for i in range(5)], "bounds": [[0, 1]] * 5}
+    Y = 3.0 + 2.0 * sobol_g(sobol_design(problem, 256, second_order=second_order, seed=5), a)
+    first, second = sobol_indices(problem, Y, second_order=second_order, num_resamples=n_resamples, seed=8608)
+    ref = salib_sobol.analyze(problem, Y, calc_second_order=second_order, num_resamples=n_resamples, seed=8608)
+    for key in ("S1", "S1_conf", "ST", "ST_conf"):
+        np.testing.assert_allclose(first[key], ref[key], rtol=1e-12, atol=1e-15, err_msg=key)
+    if second_order:
+        i, j = np.triu_indices(5, 1)
+        np.testing.assert_allclose(second["S2"], ref["S2"][i, j], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(second["S2_conf"], ref["S2_conf"][i, j], rtol=1e-12, atol=1e-15)
+    else:
+        assert second.empty
+
+
+def test_s1_st_without_s2_equal_the_full_analysis():
+    X = sobol_design(ISHIGAMI, 128, second_order=True, seed=9)
+    full, _ = sobol_indices(ISHIGAMI, ishigami(X), num_resamples=40, seed=2)
+    fast, second = sobol_indices(ISHIGAMI, ishigami(X), num_resamples=40, seed=2, with_s2=False)
+    assert second.empty
+    np.testing.assert_array_equal(fast.to_numpy(), full.to_numpy())
+    with pytest.raises(ValueError, match="second-order design"):
+        sobol_indices(ISHIGAMI, ishigami(X[: 128 * 5]), second_order=False, with_s2=True)
+    with pytest.raises(ValueError, match="at least 2 bootstrap resamples"):
+        sobol_indices(ISHIGAMI, ishigami(X), num_resamples=1)
+
+
+@pytest.mark.parametrize("size", [0, 79, 81], ids=str)
+def test_output_size_must_fit_the_design(size):
+    with pytest.raises(ValueError, match="multiple of 8"):
+        sobol_indices(ISHIGAMI, np.arange(float(size)), second_order=True)
