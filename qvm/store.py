@@ -7,6 +7,7 @@ it, so a killed writer never leaves a file that looks complete.
 from __future__ import annotations
 
 import os
+import sys
 import tempfile
 from pathlib import Path
 
@@ -17,7 +18,7 @@ import pyarrow.parquet as pq
 from .outputs import CHANNEL_UNITS, METRIC_UNITS
 from .parameters import PARAMETER_UNITS
 
-__all__ = ["UNITS", "write_table", "read_table", "read_units", "atomic_path"]
+__all__ = ["UNITS", "write_table", "TableWriter", "read_table", "read_units", "atomic_path"]
 
 # unit of every column name the project writes; "1" for dimensionless, "" for labels
 UNITS = {
@@ -90,6 +91,39 @@ class atomic_path:
         return False
 
 
+def _prepare(frame, units, metadata) -> pa.Table:
+    """Arrow table of ``frame`` with units (and ``metadata``) in its schema."""
+    if isinstance(frame, pd.DataFrame):
+        table = pa.Table.from_pandas(frame, preserve_index=False)
+    else:
+        table = pa.table(frame)
+    schema = _schema_with_units(table, units or {})
+    if metadata:
+        schema = schema.with_metadata(
+            {**(schema.metadata or {}), **{k.encode(): str(v).encode() for k, v in metadata.items()}}
+        )
+    # columns without nulls are declared non-nullable: no definition levels to write or read
+    schema = pa.schema(
+        [f.with_nullable(table.column(f.name).null_count > 0) for f in schema], metadata=schema.metadata
+    )
+    return table.cast(schema)
+
+
+def _write_options(schema: pa.Schema) -> dict:
+    # floats that vary sample to sample compress best split by byte; labels, integers and the
+    # time column (the same grid repeated for every run) compress best as dictionaries. Min/max
+    # statistics are kept for the columns one filters on, not for the signals.
+    floats = [f.name for f in schema if pa.types.is_floating(f.type) and f.name not in _DICTIONARY_FLOATS]
+    others = [f.name for f in schema if f.name not in floats]
+    return {
+        "compression": "zstd",
+        "compression_level": 1,
+        "use_dictionary": others,
+        "use_byte_stream_split": floats,
+        "write_statistics": others,
+    }
+
+
 def write_table(frame, path, *, units: dict[str, str] | None = None, metadata=None) -> Path:
     """Write a table to Parquet with a ``unit`` on every field, atomically.
 
@@ -102,32 +136,55 @@ def write_table(frame, path, *, units: dict[str, str] | None = None, metadata=No
     metadata : dict of str to str, optional
         Extra key/value pairs for the schema metadata.
     """
-    if isinstance(frame, pd.DataFrame):
-        table = pa.Table.from_pandas(frame, preserve_index=False)
-    else:
-        table = pa.table(frame)
-    schema = _schema_with_units(table, units or {})
-    if metadata:
-        schema = schema.with_metadata(
-            {**(schema.metadata or {}), **{k.encode(): str(v).encode() for k, v in metadata.items()}}
-        )
-    table = table.cast(schema)
-    # floats that vary sample to sample compress best split by byte; labels, integers and the
-    # time column (the same grid repeated for every run) compress best as dictionaries
-    floats = [
-        f.name for f in table.schema if pa.types.is_floating(f.type) and f.name not in _DICTIONARY_FLOATS
-    ]
-    dictionary = [f.name for f in table.schema if f.name not in floats]
+    table = _prepare(frame, units, metadata)
     with atomic_path(path) as tmp:
-        pq.write_table(
-            table,
-            tmp,
-            compression="zstd",
-            compression_level=1,
-            use_dictionary=dictionary,
-            use_byte_stream_split=floats,
-        )
+        pq.write_table(table, tmp, **_write_options(table.schema))
     return Path(path)
+
+
+class TableWriter:
+    """Write a Parquet file batch by batch (one row group each), atomically.
+
+    For tables too large to hold at once: memory stays at one batch. The file appears under
+    ``path`` only when the ``with`` block ends without an exception; every batch must have the
+    columns and types of the first.
+
+    >>> with TableWriter("series.parquet", metadata={"tire": "linear"}) as out:  # doctest: +SKIP
+    ...     for batch in batches:
+    ...         out.write(batch)
+    """
+
+    def __init__(self, path, *, units: dict[str, str] | None = None, metadata=None):
+        self.path = Path(path)
+        self.units, self.metadata = units, metadata
+        self._atomic = atomic_path(self.path)
+        self._writer = None
+
+    def __enter__(self) -> TableWriter:
+        self._tmp = self._atomic.__enter__()
+        return self
+
+    def write(self, frame):
+        """Append ``frame`` (DataFrame or dict of str to 1-D array) as one row group."""
+        table = _prepare(frame, self.units, self.metadata)
+        if self._writer is None:
+            self._schema = table.schema
+            self._writer = pq.ParquetWriter(self._tmp, self._schema, **_write_options(self._schema))
+        elif not table.schema.equals(self._schema, check_metadata=False):
+            # a column that is nullable in one batch only would otherwise make the schemas differ
+            table = table.cast(self._schema)
+        self._writer.write_table(table, row_group_size=table.num_rows)
+
+    def __exit__(self, exc_type, exc, tb):
+        try:
+            if self._writer is not None:
+                self._writer.close()
+            elif exc_type is None:
+                raise ValueError(f"{self.path}: no batch was written")
+        except BaseException:
+            self._atomic.__exit__(*sys.exc_info())
+            raise
+        return self._atomic.__exit__(exc_type, exc, tb)
 
 
 def read_table(path, columns=None, filters=None) -> pd.DataFrame:

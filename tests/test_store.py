@@ -136,3 +136,37 @@ def test_read_units_of_a_file_without_units_is_empty(tmp_path):
     path = tmp_path / "plain.parquet"
     pd.DataFrame({"a": np.arange(3.0)}).to_parquet(path)
     assert read_units(path) == {"a": ""}
+
+
+def test_table_writer_appends_batches_as_row_groups(tmp_path):
+    import pyarrow.parquet as pq
+
+    from qvm.store import TableWriter
+
+    path = tmp_path / "series.parquet"
+    with TableWriter(path, metadata={"tire": "linear"}) as out:
+        for lo in (0, 3, 6):
+            out.write({"sample": np.arange(lo, lo + 3), "z_s": np.linspace(0, 1, 3).astype(np.float32)})
+        assert not path.exists()  # nothing under the final name before the block ends
+    frame = read_table(path)
+    assert frame["sample"].tolist() == list(range(9))
+    assert pq.ParquetFile(path).metadata.num_row_groups == 3
+    assert read_units(path)["z_s"] == "m"
+    assert pq.read_schema(path).metadata[b"tire"] == b"linear"
+
+
+def test_table_writer_leaves_nothing_when_interrupted(tmp_path):
+    from qvm.store import TableWriter
+
+    path = tmp_path / "series.parquet"
+    write_table({"sample": np.arange(2)}, path)  # an earlier complete file stays as it was
+    with pytest.raises(RuntimeError, match="killed"):
+        with TableWriter(path) as out:
+            out.write({"sample": np.arange(5)})
+            raise RuntimeError("killed mid-chunk")
+    assert read_table(path)["sample"].tolist() == [0, 1]
+    assert list(tmp_path.iterdir()) == [path]
+    with pytest.raises(ValueError, match="no batch was written"):
+        with TableWriter(tmp_path / "empty.parquet"):
+            pass
+    assert not (tmp_path / "empty.parquet").exists()
