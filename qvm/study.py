@@ -20,8 +20,8 @@ from .sensitivity import (
     sobol_design,
     sobol_indices,
 )
-from .solve import simulate
-from .store import read_table, write_table
+from .solve import LANES, simulate
+from .store import TableWriter, read_table, write_table
 
 __all__ = [
     "run_verification",
@@ -43,15 +43,21 @@ def speed_label(speed) -> str:
     return f"{float(speed):g}"
 
 
-def _series(result, run=None, **ids) -> dict:
-    """Flat columns of the time series of some runs (all runs by default) plus id columns."""
+def _series(result, run=None, float32=False, **ids) -> dict:
+    """Flat columns of the time series of some runs (all runs by default) plus id columns.
+
+    ``float32`` stores the signals (not ``t``) in single precision.
+    """
     ch = result.channels()
     rows = slice(None) if run is None else slice(run, run + 1)
     n = ch["t"][rows].size
     data = {
         key: np.full(n, value) if not isinstance(value, np.ndarray) else value for key, value in ids.items()
     }
-    data.update({name: np.ascontiguousarray(values[rows]).ravel() for name, values in ch.items()})
+    for name, values in ch.items():
+        flat = np.empty(n, np.float32 if float32 and name != "t" else np.float64)
+        flat.reshape(values[rows].shape)[...] = values[rows]  # one pass: gather, cast, store
+        data[name] = flat
     return data
 
 
@@ -171,6 +177,18 @@ def chunk_count(sobol: dict) -> int:
     return -(-n // sobol["chunk_size"])
 
 
+SERIES_BATCH_BYTES = 96e6  # [B] time series held at once by a Sobol chunk job, whatever its size
+_SERIES_BYTES_PER_POINT = 200  # float64 states and channels, float32 copies, Arrow buffers
+
+
+def series_batch_runs(n_points: int) -> int:
+    """Runs simulated and written at once by a Sobol chunk job that stores ``n_points``
+    samples of each run's series: a whole number of the kernel's lanes within
+    :data:`SERIES_BATCH_BYTES`."""
+    runs = int(SERIES_BATCH_BYTES // (_SERIES_BYTES_PER_POINT * n_points))
+    return max(LANES, runs - runs % LANES)
+
+
 def run_sobol_chunk(
     vehicle_path,
     samples_path,
@@ -187,7 +205,10 @@ def run_sobol_chunk(
     """Simulate one chunk of the Sobol design at one speed with one tyre model.
 
     Writes the chunk's metrics and, when ``decimate`` > 0, its decimated time series as one
-    part of the partitioned dataset ``sobol/timeseries/speed_kmh=<v>/tire=<model>/``.
+    part of the partitioned dataset ``sobol/timeseries/speed_kmh=<v>/tire=<model>/``. With
+    series the chunk is simulated and written a batch of :func:`series_batch_runs` runs at a
+    time, so that the job's memory is bounded by that batch, not by ``chunk_size``. (A run's
+    result does not depend on the batch it is in.)
     """
     spec = load_vehicle(vehicle_path)
     samples = read_table(samples_path)
@@ -197,34 +218,40 @@ def run_sobol_chunk(
             f"chunk {chunk} of size {chunk_size} is past the {len(samples)} samples of {samples_path}"
         )
     keep = decimate > 0
-    result = simulate(
-        part[list(PARAMETER_NAMES)],
-        CosineBumps.from_config(road_config),
-        speed_kmh,
-        dt=simulation["dt"],
-        duration=simulation["duration"],
-        keep_states=keep,
-        decimate=max(decimate, 1),
-        tire=tire,
-        suspension=spec.suspension,
+    road = CosineBumps.from_config(road_config)
+    steps = round(simulation["duration"] / simulation["dt"])
+    batch = series_batch_runs(steps // decimate + 1) if keep else len(part)
+    ids = part["sample"].to_numpy()
+    params = part[list(PARAMETER_NAMES)].to_numpy()
+    metrics = {}
+    series = TableWriter(
+        series_path, metadata={"speed_kmh": speed_label(speed_kmh), "tire": tire, "decimate": decimate}
     )
-    metrics = pd.DataFrame({"sample": part["sample"].to_numpy(), "speed_kmh": float(speed_kmh), "tire": tire})
-    for name, values in result.metrics.items():
-        metrics[name] = values.astype(np.int64) if name == "contact_loss_events" else values
-    write_table(metrics, metrics_path)
-    if series_path is not None:
-        n_t = result.timepts.size
-        if keep:
-            data = _series(result, sample=np.repeat(part["sample"].to_numpy(), n_t))
-            # decimated series are for looking at, not for metrics: float32 halves the dataset
-            data = {k: v if k in ("sample", "t") else v.astype(np.float32) for k, v in data.items()}
-        else:
-            data = {"sample": np.empty(0, np.int64)}
-        write_table(
-            data,
-            series_path,
-            metadata={"speed_kmh": speed_label(speed_kmh), "tire": tire, "decimate": decimate},
-        )
+    with series:
+        for lo in range(0, len(part), batch):
+            result = simulate(
+                params[lo : lo + batch],
+                road,
+                speed_kmh,
+                dt=simulation["dt"],
+                duration=simulation["duration"],
+                keep_states=keep,
+                decimate=max(decimate, 1),
+                tire=tire,
+                suspension=spec.suspension,
+            )
+            for name, values in result.metrics.items():
+                metrics.setdefault(name, []).append(values)
+            if keep:
+                # decimated series are for looking at, not for metrics: float32 halves the dataset
+                series.write(_series(result, float32=True, sample=np.repeat(ids[lo : lo + batch], result.timepts.size)))
+        if not keep:
+            series.write({"sample": np.empty(0, np.int64)})
+    frame = pd.DataFrame({"sample": ids, "speed_kmh": float(speed_kmh), "tire": tire})
+    for name, values in metrics.items():
+        values = np.concatenate(values)
+        frame[name] = values.astype(np.int64) if name == "contact_loss_events" else values
+    write_table(frame, metrics_path)
 
 
 def gather_sobol_metrics(paths, out_path):
@@ -239,59 +266,63 @@ MIN_CONVERGENCE_N = 8
 
 
 def analyze_sobol(
-    vehicle_path, metrics_path, sobol: dict, speed_kmh, tire, indices_path, s2_path, convergence_path=None
+    vehicle_path, metrics_path, sobol: dict, speeds_kmh, tire, indices_path, s2_path, convergence_path=None
 ):
-    """S1, ST (and S2) with bootstrap intervals for every metric at one speed and tyre model.
+    """S1, ST (and S2) with bootstrap intervals for every metric at each speed, one tyre model.
 
-    With ``convergence_path`` it also writes S1 and ST estimated from the first N/8, N/4 and
-    N/2 base samples (a prefix of a scrambled Sobol' design is a valid smaller design) next to
-    N, so a user sees whether N was enough.
+    ``speeds_kmh`` is one speed or a list; the tables hold the speeds in that order. With
+    ``convergence_path`` it also writes S1 and ST estimated from the first N/8, N/4 and N/2
+    base samples (a prefix of a scrambled Sobol' design is a valid smaller design) next to N,
+    so a user sees whether N was enough.
     """
     spec = load_vehicle(vehicle_path)
     problem = problem_from_spec(spec)
     n_expected = n_sobol_samples(sobol["n_base"], problem["num_vars"], sobol["second_order"])
-    frame = read_table(metrics_path, filters=[("speed_kmh", "==", float(speed_kmh)), ("tire", "==", tire)])
-    frame = frame.sort_values("sample")
-    if not np.array_equal(frame["sample"].to_numpy(), np.arange(n_expected)):
-        raise ValueError(
-            f"{metrics_path}: {tire} tyre at {speed_kmh:g} km/h has {len(frame)} samples; expected 0..{n_expected - 1}"
-        )
-    first, second, convergence = [], [], []
     block = n_expected // sobol["n_base"]  # model runs per base sample
-    for metric in sobol["metrics"]:
-        y = frame[metric].to_numpy()
-        for fraction in CONVERGENCE_FRACTIONS if convergence_path is not None else ():
-            n_base = sobol["n_base"] // fraction
-            if n_base < MIN_CONVERGENCE_N:
-                continue
-            part, _ = sobol_indices(
+    frames = read_table(metrics_path, filters=[("tire", "==", tire)])
+    first, second, convergence = [], [], []
+    for speed_kmh in np.atleast_1d(speeds_kmh).astype(float):
+        frame = frames[frames["speed_kmh"] == speed_kmh].sort_values("sample")
+        if not np.array_equal(frame["sample"].to_numpy(), np.arange(n_expected)):
+            raise ValueError(
+                f"{metrics_path}: {tire} tyre at {speed_kmh:g} km/h has {len(frame)} samples; "
+                f"expected 0..{n_expected - 1}"
+            )
+        ids = {"speed_kmh": speed_kmh, "tire": tire}
+        for metric in sobol["metrics"]:
+            y = frame[metric].to_numpy()
+            for fraction in CONVERGENCE_FRACTIONS if convergence_path is not None else ():
+                n_base = sobol["n_base"] // fraction
+                if n_base < MIN_CONVERGENCE_N:
+                    continue
+                part, _ = sobol_indices(
+                    problem,
+                    y[: n_base * block],
+                    second_order=sobol["second_order"],
+                    with_s2=False,
+                    num_resamples=CONVERGENCE_RESAMPLES,
+                    conf_level=sobol["confidence"],
+                    seed=sobol["bootstrap_seed"],
+                )
+                convergence.append(part.assign(n_base=n_base, metric=metric, **ids))
+            s1, s2 = sobol_indices(
                 problem,
-                y[: n_base * block],
+                y,
                 second_order=sobol["second_order"],
-                with_s2=False,
-                num_resamples=CONVERGENCE_RESAMPLES,
+                num_resamples=sobol["bootstrap"],
                 conf_level=sobol["confidence"],
                 seed=sobol["bootstrap_seed"],
             )
-            convergence.append(part.assign(n_base=n_base, metric=metric))
-        s1, s2 = sobol_indices(
-            problem,
-            frame[metric].to_numpy(),
-            second_order=sobol["second_order"],
-            num_resamples=sobol["bootstrap"],
-            conf_level=sobol["confidence"],
-            seed=sobol["bootstrap_seed"],
-        )
-        convergence.append(s1.assign(n_base=sobol["n_base"], metric=metric))
-        for table, out in ((s1, first), (s2, second)):
-            table.insert(0, "metric", metric)
-            table.insert(0, "tire", tire)
-            table.insert(0, "speed_kmh", float(speed_kmh))
-            out.append(table)
+            convergence.append(s1.assign(n_base=sobol["n_base"], metric=metric, **ids))
+            for table, out in ((s1, first), (s2, second)):
+                table.insert(0, "metric", metric)
+                table.insert(0, "tire", tire)
+                table.insert(0, "speed_kmh", speed_kmh)
+                out.append(table)
     write_table(pd.concat(first, ignore_index=True), indices_path)
     write_table(pd.concat(second, ignore_index=True), s2_path)
     if convergence_path is not None:
-        conv = pd.concat(convergence, ignore_index=True).assign(speed_kmh=float(speed_kmh), tire=tire)
+        conv = pd.concat(convergence, ignore_index=True)
         columns = ["speed_kmh", "tire", "metric", "n_base", "parameter", "S1", "S1_conf", "ST", "ST_conf"]
         write_table(conv[columns], convergence_path)  # metric order of the config, N ascending
 

@@ -77,6 +77,30 @@ def test_chunk_size_changes_nothing_in_the_sobol_stage(tmp_path, tire):
             )
 
 
+def test_series_batches_change_nothing_and_bound_the_batch(tmp_path, monkeypatch):
+    """A chunk simulated and written a batch at a time equals the chunk in one batch."""
+    import pyarrow.parquet as pq
+
+    (tmp_path / "whole").mkdir()
+    whole = _sobol_stage(tmp_path / "whole", "liftoff", 192)
+    runs = 64  # lanes of 32: 192 samples in 3 row groups
+    monkeypatch.setattr(study, "SERIES_BATCH_BYTES", runs * 151 * study._SERIES_BYTES_PER_POINT)
+    assert study.series_batch_runs(151) == runs
+    (tmp_path / "batched").mkdir()
+    batched = _sobol_stage(tmp_path / "batched", "liftoff", 192)
+    part = tmp_path / "batched" / "series" / "part-0000.parquet"
+    assert pq.ParquetFile(part).metadata.num_row_groups == 192 // runs
+    for name, frame in batched.items():
+        pd.testing.assert_frame_equal(frame, whole[name], check_exact=True, obj=name)
+
+
+def test_series_batch_is_whole_lanes_within_the_budget():
+    for points in (2, 151, 601, 12001, 10**7):
+        runs = study.series_batch_runs(points)
+        assert runs % 32 == 0 and runs >= 32
+        assert runs == 32 or runs * points * study._SERIES_BYTES_PER_POINT <= study.SERIES_BATCH_BYTES
+
+
 # --- through Snakemake ----------------------------------------------------------------------
 
 

@@ -95,9 +95,10 @@ def all_outputs():
 
 
 # Cluster resources of sobol_chunk (workflow/profiles/slurm; README "Scaling out"). A chunk job
-# holds its interpreter and libraries (~270 MB) plus the decimated time series of its samples,
-# ~210 bytes per (sample, stored time point) at the peak while they are converted and written
-# (float64 states, float32 copies, Arrow buffers); its run time is chunk_size * steps run-steps
+# holds its interpreter and libraries (~270 MB) plus the decimated time series of one batch of
+# its samples (qvm.study.series_batch_runs, ~96 MB of them whatever the chunk size), ~210 bytes
+# per (sample, stored time point) at the peak while they are converted and written (float64
+# states, float32 copies, Arrow buffers); its run time is chunk_size * steps run-steps
 # of the numba kernel (19 ns each on 2 threads for the linear tyre, 51 ns with lift-off, 145 ns
 # for a nonlinear suspension's events method, on this shared machine) plus start-up and, on a
 # fresh checkout, the JIT compilation (~1 min). Calibrated on the true peak RSS and wall time of
@@ -120,7 +121,9 @@ def sobol_chunk_resources(config, attempt=1):
     chunk = config["sobol"]["chunk_size"]
     steps = round(config["simulation"]["duration"] / config["simulation"]["dt"])
     decimate = qvm.config.decimation(config)
-    points = chunk * (steps // decimate + 1) if decimate else 0
+    # the job simulates and writes its series a batch of runs at a time (qvm.study)
+    per_run = steps // decimate + 1 if decimate else 0
+    points = min(chunk, qvm.study.series_batch_runs(per_run)) * per_run if decimate else 0
     peak_mb = (
         SOBOL_CHUNK_BASE_MB
         + SOBOL_CHUNK_MB_PER_SAMPLE * chunk
