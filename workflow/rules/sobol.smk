@@ -61,44 +61,34 @@ rule sobol_metrics:
 
 
 rule sobol_indices_part:
+    # one job per tyre model for all speeds: an analysis takes under a second, less than
+    # starting a job
     input:
         metrics=f"{R}/sobol/metrics.parquet",
     output:
-        indices=f"{R}/parts/sobol/indices_{{tire}}_v{{speed}}.parquet",
-        s2=f"{R}/parts/sobol/indices_s2_{{tire}}_v{{speed}}.parquet",
-        convergence=f"{R}/parts/sobol/convergence_{{tire}}_v{{speed}}.parquet",
+        indices=f"{R}/parts/sobol/indices_{{tire}}.parquet",
+        s2=f"{R}/parts/sobol/indices_s2_{{tire}}.parquet",
+        convergence=f"{R}/parts/sobol/convergence_{{tire}}.parquet",
     log:
-        f"{LOGS}/sobol_indices_{{tire}}_v{{speed}}.log",
+        f"{LOGS}/sobol_indices_{{tire}}.log",
     benchmark:
-        f"{BENCH}/sobol_indices_{{tire}}_v{{speed}}.tsv"
+        f"{BENCH}/sobol_indices_{{tire}}.tsv"
     conda:
         "../envs/qvm.yaml"
     params:
         vehicle=config["vehicle"],
         vehicle_data=vehicle_part("ranges"),
         sobol=config["sobol"],
-        speed=lambda w: float(w.speed),
+        speeds=[float(speed) for speed in SPEEDS],
     script:
         f"{SCRIPTS}/sobol_indices.py"
 
 
 rule sobol_indices:
     input:
-        indices=expand(
-            f"{R}/parts/sobol/indices_{{tire}}_v{{speed}}.parquet",
-            tire=TIRES,
-            speed=SPEEDS,
-        ),
-        s2=expand(
-            f"{R}/parts/sobol/indices_s2_{{tire}}_v{{speed}}.parquet",
-            tire=TIRES,
-            speed=SPEEDS,
-        ),
-        convergence=expand(
-            f"{R}/parts/sobol/convergence_{{tire}}_v{{speed}}.parquet",
-            tire=TIRES,
-            speed=SPEEDS,
-        ),
+        indices=expand(f"{R}/parts/sobol/indices_{{tire}}.parquet", tire=TIRES),
+        s2=expand(f"{R}/parts/sobol/indices_s2_{{tire}}.parquet", tire=TIRES),
+        convergence=expand(f"{R}/parts/sobol/convergence_{{tire}}.parquet", tire=TIRES),
     output:
         indices=f"{R}/sobol/indices.parquet",
         s2=f"{R}/sobol/indices_s2.parquet",

@@ -1,4 +1,4 @@
-# Stack the per-speed index tables: qvm.study.concat_tables.
+# Stack the per-tyre-model index tables: qvm.study.concat_tables.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
