@@ -1,32 +1,46 @@
-"""qvm: quarter-vehicle suspension model, batched simulation and sensitivity analysis."""
+"""qvm: quarter-vehicle suspension model, batched simulation and sensitivity analysis.
 
+The names below are imported on first use (PEP 562), so that ``import qvm.config`` or a
+workflow job that only reads tables does not pay for numba and the solver.
+"""
+
+import importlib
 from importlib.metadata import PackageNotFoundError, version
-
-from .model import frequency_response, modes, state_matrices, static_deflection, static_tire_load
-from .parameters import PARAMETER_NAMES, Vehicle, VehicleSpec, as_batch, load_vehicle
-from .road import CosineBumps, SampledProfile, SineInTime, paper_road
-from .solve import SimulationResult, simulate
 
 try:
     __version__ = version("qvm")
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0+unknown"
 
-__all__ = [
-    "PARAMETER_NAMES",
-    "Vehicle",
-    "VehicleSpec",
-    "as_batch",
-    "load_vehicle",
-    "state_matrices",
-    "static_tire_load",
-    "static_deflection",
-    "modes",
-    "frequency_response",
-    "CosineBumps",
-    "SampledProfile",
-    "SineInTime",
-    "paper_road",
-    "SimulationResult",
-    "simulate",
-]
+_EXPORTS = {
+    "PARAMETER_NAMES": "parameters",
+    "Vehicle": "parameters",
+    "VehicleSpec": "parameters",
+    "as_batch": "parameters",
+    "load_vehicle": "parameters",
+    "state_matrices": "model",
+    "static_tire_load": "model",
+    "static_deflection": "model",
+    "modes": "model",
+    "frequency_response": "model",
+    "CosineBumps": "road",
+    "SampledProfile": "road",
+    "SineInTime": "road",
+    "paper_road": "road",
+    "SimulationResult": "solve",
+    "simulate": "solve",
+}
+
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'qvm' has no attribute '{name}'")
+
+
+def __dir__():
+    return sorted([*globals(), *_EXPORTS])
