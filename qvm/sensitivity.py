@@ -110,11 +110,11 @@ def sobol_indices(
     The estimators and the bootstrap are those of ``SALib.analyze.sobol.analyze`` (SALib 1.6):
     output standardised, S1 of Saltelli et al. (2010), ST of Jansen (1999), S2 of Saltelli
     (2002), resamples ``numpy.random.default_rng(seed).integers(N, size=(N, num_resamples))``,
-    intervals ``z * std(ddof=1)`` of the resampled estimates. They are computed here in one
-    vectorised pass that shares each resample's variance and S1 between the indices, instead
-    of SALib's loop that recomputes them for every index and pair (8x faster for five
-    parameters at N = 1024 with second order and 500 resamples). ``tests/test_sensitivity.py`` checks that the results equal
-    SALib's to rounding.
+    intervals ``z * std(ddof=1)`` of the resampled estimates. The resampled estimates are
+    computed here as one matrix product of the resamples' draw counts with the per-sample terms
+    of the estimators (:func:`_bootstrap`) instead of SALib's gathers for every index and pair:
+    at N = 1024, five parameters, second order and 500 resamples, 12 ms instead of SALib's
+    0.63 s. ``tests/test_sensitivity.py`` checks that the results equal SALib's to rounding.
 
     Parameters
     ----------
@@ -176,26 +176,11 @@ def sobol_indices(
     BA = np.stack([Y[j + 1 + D :: step] for j in range(D)], axis=1) if second_order else None
     s1, st, s2 = _saltelli(A, B, AB, BA, pairs)
 
-    # bootstrap: the resamples SALib draws, processed a block of columns at a time so that
-    # memory stays at a few N x 64 arrays for any N and number of resamples
-    r = np.random.default_rng(seed).integers(N, size=(N, num_resamples))
-    boot_s1 = np.empty((num_resamples, D))
-    boot_st = np.empty((num_resamples, D))
-    boot_s2 = np.empty((num_resamples, len(pairs)))
-    spread = 0.0
-    for lo in range(0, num_resamples, _BOOTSTRAP_BLOCK):
-        rb = r[:, lo : lo + _BOOTSTRAP_BLOCK]
-        Ar, Br = A[rb], B[rb]
-        spread = max(spread, np.ptp(np.concatenate([Ar, Br])))
-        b1, bt, b2 = _saltelli(Ar, Br, AB[rb], BA[rb] if with_s2 else None, pairs)
-        boot_s1[lo : lo + rb.shape[1]] = b1.T
-        boot_st[lo : lo + rb.shape[1]] = bt.T
-        boot_s2[lo : lo + rb.shape[1]] = b2.T
+    r = np.random.default_rng(seed).integers(N, size=(N, num_resamples))  # SALib's resamples
+    boot_s1, boot_st, boot_s2 = _bootstrap(A, B, AB, BA if with_s2 else None, pairs, r)
     z = NormalDist().inv_cdf(0.5 + conf_level / 2)
-    if spread != 0.0:
-        s1_conf, st_conf = z * boot_s1.std(axis=0, ddof=1), z * boot_st.std(axis=0, ddof=1)
-    else:
-        s1_conf = st_conf = np.zeros(D)
+    s1_conf = z * boot_s1.std(axis=0, ddof=1)
+    st_conf = z * boot_st.std(axis=0, ddof=1)
     s2_conf = z * boot_s2.std(axis=0, ddof=1)
 
     first_total = pd.DataFrame({"parameter": names, "S1": s1, "S1_conf": s1_conf, "ST": st, "ST_conf": st_conf})
@@ -203,35 +188,58 @@ def sobol_indices(
     return first_total, second
 
 
-_BOOTSTRAP_BLOCK = 64  # resamples per vectorised block of the bootstrap
+_BOOTSTRAP_BLOCK = 64  # resamples per matrix product of the bootstrap: bounds its memory
+
+
+def _bootstrap(A, B, AB, BA, pairs, r):
+    """S1, ST and S2 of every resample (column of ``r``), shapes (R, D), (R, D), (R, pairs).
+
+    Each estimator of :func:`_saltelli` is a ratio of sample means of per-sample terms, and a
+    resample's mean of a term is ``counts @ term / N``, where ``counts[i]`` is how often
+    sample i was drawn. So the resamples of all indices are one matrix product of the counts
+    (R x N) with the terms (N x K), instead of SALib's gathers of an N x R array per index.
+    """
+    N, D = AB.shape
+    terms = [A, B, A * A, B * B]  # moments of the resampled outputs, for their variance
+    terms += [B * (AB[:, j] - A) for j in range(D)]  # S1 numerators
+    terms += [0.5 * (A - AB[:, j]) ** 2 for j in range(D)]  # ST numerators
+    terms += [BA[:, j] * AB[:, k] - A * B for j, k in pairs]  # S2 numerators
+    F = np.column_stack(terms)
+    R = r.shape[1]
+    drawn = np.zeros(N, dtype=bool)
+    drawn[r.ravel()] = True
+    spread = np.ptp(np.concatenate([A[drawn], B[drawn]]))
+    if spread <= np.finfo(float).eps:  # SALib: constant resampled outputs give zeros
+        return np.zeros((R, D)), np.zeros((R, D)), np.zeros((R, len(pairs)))
+    means = np.empty((R, F.shape[1]))
+    for lo in range(0, R, _BOOTSTRAP_BLOCK):
+        rb = r[:, lo : lo + _BOOTSTRAP_BLOCK]
+        offsets = N * np.arange(rb.shape[1])
+        counts = np.bincount((rb + offsets).ravel(), minlength=N * rb.shape[1])
+        means[lo : lo + rb.shape[1]] = counts.reshape(rb.shape[1], N) @ F / N
+    mean_y = 0.5 * (means[:, 0] + means[:, 1])
+    var = 0.5 * (means[:, 2] + means[:, 3]) - mean_y**2
+    ok = var > np.finfo(float).eps
+    ratio = np.divide(means[:, 4:], var[:, None], out=np.zeros_like(means[:, 4:]), where=ok[:, None])
+    s1, st, s2 = ratio[:, :D], ratio[:, D : 2 * D], ratio[:, 2 * D :]
+    s2 = s2 - np.array([s1[:, j] + s1[:, k] for j, k in pairs]).reshape(len(pairs), R).T
+    return s1, st, s2
 
 
 def _saltelli(A, B, AB, BA, pairs):
-    """S1, ST and S2 estimates of SALib 1.6's ``first_order``, ``total_order`` and
-    ``second_order`` for every parameter and pair at once.
-
-    A and B have shape (N,) for the point estimates or (N, R) for a block of R resamples; AB
-    and BA have one more, last, axis for the D parameters. Returns S1 and ST of shape (D, ...)
-    and S2 of shape (pairs, ...).
-    """
+    """S1, ST and S2 as SALib 1.6's ``first_order``, ``total_order`` and ``second_order``
+    compute them, for every parameter and pair. A, B: (N,); AB, BA: (N, D)."""
     eps = np.finfo(float).eps
-    shape = A.shape[1:]
+    D = AB.shape[1]
     y = np.concatenate([A, B])
     if np.ptp(y) <= eps:  # SALib: constant A and B give zero indices (with a warning there)
-        zeros = np.zeros((AB.shape[-1], *shape))
-        return zeros, zeros.copy(), np.zeros((len(pairs), *shape))
-    var = np.var(y, axis=0)
-    ok = var > eps
-
-    def normalised(mean):
-        return np.divide(mean, var, out=np.zeros_like(var, dtype=np.float64), where=ok)
-
-    D = AB.shape[-1]
-    s1 = np.array([normalised(np.mean(B * (AB[..., j] - A), axis=0)) for j in range(D)])
-    st = np.array([normalised(0.5 * np.mean((A - AB[..., j]) ** 2, axis=0)) for j in range(D)])
-    s2 = np.array(
-        [normalised(np.mean(BA[..., j] * AB[..., k] - A * B, axis=0)) - s1[j] - s1[k] for j, k in pairs]
-    ).reshape(len(pairs), *shape)
+        return np.zeros(D), np.zeros(D), np.zeros(len(pairs))
+    var = np.var(y)
+    if not var > eps:
+        return np.zeros(D), np.zeros(D), np.zeros(len(pairs))
+    s1 = np.array([np.mean(B * (AB[:, j] - A)) / var for j in range(D)])
+    st = np.array([0.5 * np.mean((A - AB[:, j]) ** 2) / var for j in range(D)])
+    s2 = np.array([np.mean(BA[:, j] * AB[:, k] - A * B) / var - s1[j] - s1[k] for j, k in pairs])
     return s1, st, s2
 
 
