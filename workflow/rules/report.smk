@@ -77,6 +77,7 @@ rule oat_figures:
 
 
 rule sobol_figures:
+    priority: 10
     input:
         indices=f"{R}/sobol/indices.parquet",
         s2=f"{R}/sobol/indices_s2.parquet",

@@ -1,4 +1,6 @@
 rule sobol_samples:
+    # the Sobol stage is the critical path: start it first, fill idle cores with the rest
+    priority: 30
     output:
         samples=f"{R}/sobol/samples.parquet",
     log:
@@ -14,6 +16,10 @@ rule sobol_samples:
 
 
 rule sobol_chunk:
+    priority: 20
+    # the numba kernel runs as many threads as the job has: one each for two jobs side by side
+    # on a laptop; the SLURM profile sets more (set-threads) and asks for as many CPUs
+    threads: 1
     input:
         samples=f"{R}/sobol/samples.parquet",
     output:
@@ -28,7 +34,7 @@ rule sobol_chunk:
     resources:
         mem_mb=sobol_chunk_mem_mb,
         runtime=sobol_chunk_runtime,
-        cpus_per_task=SOBOL_CHUNK_CPUS,
+        cpus_per_task=lambda wildcards, threads: threads,
     params:
         vehicle=config["vehicle"],
         vehicle_data=vehicle_part("suspension"),
@@ -43,6 +49,7 @@ rule sobol_chunk:
 
 
 rule sobol_metrics:
+    priority: 10
     input:
         parts=expand(
             f"{R}/parts/sobol/tire={{tire}}/speed_kmh={{speed}}/metrics-{{chunk}}.parquet",
@@ -61,6 +68,7 @@ rule sobol_metrics:
 
 
 rule sobol_indices_part:
+    priority: 10
     # one job per tyre model for all speeds: an analysis takes under a second, less than
     # starting a job
     input:
@@ -85,6 +93,7 @@ rule sobol_indices_part:
 
 
 rule sobol_indices:
+    priority: 10
     input:
         indices=expand(f"{R}/parts/sobol/indices_{{tire}}.parquet", tire=TIRES),
         s2=expand(f"{R}/parts/sobol/indices_s2_{{tire}}.parquet", tire=TIRES),
