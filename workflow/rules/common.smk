@@ -106,9 +106,6 @@ def all_outputs():
 # the memory, 10x the slowest kernel's time + 2 min, at least 10 min), doubled on a retry.
 import math
 
-# The numba kernel is threaded; numba takes its thread count from the CPUs that SLURM binds
-# the job to (task/affinity or task/cgroup), so 2 CPUs give it 2 threads.
-SOBOL_CHUNK_CPUS = 2
 SOBOL_CHUNK_BASE_MB = 270  # interpreter, numpy/numba/pandas/pyarrow, samples, metrics
 SOBOL_CHUNK_MB_PER_SAMPLE = 0.005
 SOBOL_CHUNK_MB_PER_POINT = 210e-6  # per (sample, stored time point)

@@ -3,6 +3,11 @@ import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
+import numba  # noqa: E402
+
+# as many kernel threads as the job was given: more would compete with the jobs beside it
+numba.set_num_threads(min(snakemake.threads, numba.config.NUMBA_NUM_THREADS))  # noqa: F821
+
 from qvm.study import run_sobol_chunk  # noqa: E402
 
 run_sobol_chunk(

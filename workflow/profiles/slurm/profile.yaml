@@ -3,7 +3,7 @@
 # Run it on the login node, in the project directory on the shared filesystem; every job
 # is an sbatch job running `srun ... python -m snakemake` in the same directory.
 #
-# Resources: sobol_chunk asks for mem_mb, runtime and cpus_per_task derived from
+# Resources: sobol_chunk asks for mem_mb and runtime derived from
 # sobol.chunk_size, the time-series rate and simulation.duration / dt (sobol_chunk_* helpers,
 # end of workflow/rules/common.smk); every other rule is small and gets the defaults below.
 # The site-specific keys (partition, account) are commented out: without them the plugin
@@ -14,6 +14,8 @@ latency-wait: 60             # [s] for outputs to appear on the shared filesyste
 rerun-incomplete: true
 retries: 1                   # a second try with twice the memory and time (attempt in the helpers)
 printshellcmds: true
+set-threads:
+  sobol_chunk: 2             # numba threads of a chunk job; its cpus_per_task follows
 default-resources:
   mem_mb: 2000               # [MB] a small job peaks below 400 MB (benchmarks/*.tsv)
   runtime: 30                # [min]
