@@ -33,7 +33,7 @@ sobol:
   bootstrap: 500
   bootstrap_seed: 8608
   confidence: 0.95
-  chunk_size: 16384      # samples per job (memory is bounded by a batch within the job)
+  chunk_size: 65536      # samples per job (its memory is bounded by a batch within the job)
   timeseries_rate_hz: 50 # [Hz]
   metrics: [peak_body_acc, rms_body_acc, peak_tire_force, min_tire_force, max_travel, contact_loss_s]
 

@@ -100,7 +100,7 @@ properties:
       bootstrap: {type: integer, minimum: 10, maximum: 100000, default: 500, description: "Bootstrap resamples of the confidence intervals [-]"}
       bootstrap_seed: {type: integer, minimum: 1, default: 8608, description: "Seed of the bootstrap (not 0, which SALib takes as unseeded)"}
       confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "Confidence level of the intervals [-]"}
-      chunk_size: {type: integer, minimum: 1, maximum: 10000000, default: 16384, description: "Samples per simulation job [-]; sets the number of jobs (a job holds one batch of time series at a time, so its memory does not grow with it)"}
+      chunk_size: {type: integer, minimum: 1, maximum: 10000000, default: 65536, description: "Samples per simulation job [-]; sets the number of jobs (a job holds one batch of time series at a time, so its memory does not grow with it)"}
       timeseries_rate_hz:
         type: number
         minimum: 0
