@@ -38,7 +38,7 @@ def _copy_project(dest: Path):
 
 def _stage(rule_file: str) -> str:
     name = rule_file.removesuffix(".tsv")
-    for prefix in ("sobol_chunk", "sobol_indices", "speed_v", "verification", "oat"):
+    for prefix in ("sobol_chunk", "sobol_indices", "speeds", "verification", "oat"):
         if name.startswith(prefix):
             return prefix.rstrip("_v")
     return name
