@@ -247,11 +247,11 @@ def run_sobol_chunk(
                 series.write(_series(result, float32=True, sample=np.repeat(ids[lo : lo + batch], result.timepts.size)))
         if not keep:
             series.write({"sample": np.empty(0, np.int64)})
-    frame = pd.DataFrame({"sample": ids, "speed_kmh": float(speed_kmh), "tire": tire})
-    for name, values in metrics.items():
-        values = np.concatenate(values)
-        frame[name] = values.astype(np.int64) if name == "contact_loss_events" else values
-    write_table(frame, metrics_path)
+        frame = pd.DataFrame({"sample": ids, "speed_kmh": float(speed_kmh), "tire": tire})
+        for name, values in metrics.items():
+            values = np.concatenate(values)
+            frame[name] = values.astype(np.int64) if name == "contact_loss_events" else values
+        write_table(frame, metrics_path)  # before the series, which is renamed in at the end
 
 
 def gather_sobol_metrics(paths, out_path):
