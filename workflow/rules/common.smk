@@ -6,6 +6,7 @@ from snakemake.utils import min_version, validate
 
 import qvm.config
 import qvm.parameters
+import qvm.sensitivity
 import qvm.study
 
 min_version("9.0")
@@ -115,7 +116,9 @@ SOBOL_CHUNK_SECONDS_PER_STEP = 3e-7
 
 def sobol_chunk_resources(config, attempt=1):
     """mem_mb [MB] and runtime [min] of one sobol_chunk job of this study."""
-    chunk = config["sobol"]["chunk_size"]
+    sobol = config["sobol"]
+    samples = qvm.sensitivity.n_sobol_samples(sobol["n_base"], len(qvm.parameters.PARAMETER_NAMES), sobol["second_order"])
+    chunk = min(sobol["chunk_size"], samples)  # the largest chunk holds at most every sample
     steps = round(config["simulation"]["duration"] / config["simulation"]["dt"])
     decimate = qvm.config.decimation(config)
     # the job simulates and writes its series a batch of runs at a time (qvm.study)
