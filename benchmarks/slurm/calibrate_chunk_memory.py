@@ -39,16 +39,15 @@ SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 # (chunk_size, timeseries_rate_hz, duration [s], tyre model)
 GRID = [
     (512, 50, 12.0, "linear"),
-    (2048, 50, 12.0, "linear"),
     (4096, 50, 12.0, "linear"),
-    (8192, 50, 12.0, "linear"),
-    (4096, 50, 12.0, "liftoff"),
-    (4096, 0, 12.0, "linear"),
-    (8192, 0, 12.0, "linear"),
-    (4096, 200, 12.0, "linear"),
-    (2048, 50, 48.0, "linear"),
+    (16384, 50, 12.0, "linear"),
+    (65536, 50, 12.0, "linear"),
+    (16384, 50, 12.0, "liftoff"),
+    (65536, 0, 12.0, "linear"),
+    (16384, 200, 12.0, "linear"),
+    (4096, 50, 48.0, "linear"),
 ]
-QUICK = [GRID[0], GRID[2], GRID[5]]
+QUICK = [GRID[0], GRID[3], GRID[5]]
 
 # runs its arguments and prints the peak RSS [KiB] of the processes it waited for
 PEAK_WRAPPER = (
