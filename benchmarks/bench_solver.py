@@ -14,10 +14,15 @@ nothing about timings:
    ``scipy.integrate.solve_ivp`` RK45 calls (default rtol/atol, max_step = dt) and of
    ``qvm.simulate(method="DOP853")`` (rtol 1e-10, atol 1e-13), against the batched solver.
 3. Accuracy of each against ``qvm.simulate(method="exact")`` for the reference vehicle.
+4. The nonlinear paths for the same batch sizes: the lift-off tyre on the exact path (one
+   exact recurrence in contact, one in flight, RK4 with located switches on the steps where
+   the tyre lands or lifts) and an asymmetric damper with cubic bump and rebound stops on the
+   ``events`` method (fixed-step RK4 cut at every switch), each with its accuracy against
+   DOP853 at rtol 1e-10 on the same sampled road, and its cost against the linear path.
 
 Run::
 
-    .venv/bin/python benchmarks/bench_solver.py          # full run, under 2 minutes on an idle 2-core machine
+    .venv/bin/python benchmarks/bench_solver.py          # full run, about 5 minutes on an idle 2-core machine
     .venv/bin/python benchmarks/bench_solver.py --quick  # smoke run
 """
 
@@ -39,7 +44,7 @@ import scipy.signal
 import qvm
 from qvm import solve
 from qvm.model import state_matrices
-from qvm.parameters import LAJQI2012
+from qvm.parameters import LAJQI2012, Damper, Stop, Suspension
 
 SPEED_KMH = 20.0
 DT = 1e-3
@@ -55,8 +60,20 @@ def sample_params(n, seed):
     return bounds[:, 0] + (bounds[:, 1] - bounds[:, 0]) * rng.random((n, bounds.shape[0]))
 
 
-def run_exact(params, road):
-    return qvm.simulate(params, road, speed_kmh=SPEED_KMH, dt=DT, duration=DURATION, keep_states=False)
+def run_exact(params, road, **kwargs):
+    return qvm.simulate(params, road, speed_kmh=SPEED_KMH, dt=DT, duration=DURATION, keep_states=False, **kwargs)
+
+
+# the nonlinear suspension of tests/test_nonlinear.py: 3000/7000 N s/m damper, cubic bump stop
+NONLINEAR = Suspension(
+    damper=Damper.asymmetric(compression=3000.0, rebound=7000.0, reference=LAJQI2012.parameters.c_d),
+    bump_stop=Stop(gap=0.03, stiffness=1.0e5, cubic=1.0e7),
+    rebound_stop=Stop(gap=0.04, stiffness=1.0e5),
+)
+NONLINEAR_PATHS = {  # label: simulate() keywords
+    "lift-off tyre, exact path": {"tire": "liftoff"},
+    "asym. damper + stops, events": {"tire": "liftoff", "suspension": NONLINEAR},
+}
 
 
 @contextmanager
@@ -126,17 +143,17 @@ def print_table(title, header, rows, note=None):
         print(f"  {text}")
 
 
-def bench_batched(params_all, sizes, road, repeats):
-    """Best-of-`repeats` wall time of the exact solver per batch size, with the discretize split."""
+def bench_batched(params_all, sizes, road, repeats, **kwargs):
+    """Best-of-`repeats` wall time of the solver per batch size, with the discretize split."""
     results = []
     for n in sizes:
         p = params_all[:n]
-        run_exact(p, road)  # warm-up: page faults, thread pool, caches
+        run_exact(p, road, **kwargs)  # warm-up: page faults, thread pool, caches
         walls, cpus, discs = [], [], []
         for _ in range(repeats):
             with discretize_timer() as calls:
                 c0, t0 = time.process_time(), time.perf_counter()
-                run_exact(p, road)
+                run_exact(p, road, **kwargs)
                 walls.append(time.perf_counter() - t0)
                 cpus.append(time.process_time() - c0)
             discs.append(sum(calls))
@@ -284,8 +301,8 @@ def main(argv=None):
         note=[
             f"run-steps = runs x {N_SAMPLES}; ns/run-step is wall time, core-ns multiplies by the "
             f"{numba.get_num_threads()} numba threads",
-            "discretize = qvm.solve.discretize (batched scipy.linalg.expm of the 6x6 augmented "
-            "matrices), timed inside the same call;",
+            "discretize = qvm.solve.discretize (the numba Taylor expm of the 6x6 augmented "
+            "matrices of every run), timed inside the same call;",
             "rest = road sampling, coefficient packing and the compiled recurrence with in-loop metrics;",
             "cpu/wall = process CPU time / wall time of the best call (up to the thread count when "
             "nothing else competes)",
@@ -356,6 +373,38 @@ def main(argv=None):
             "DOP853 'continuous' integrates the cosine road itself, so its difference includes the "
             "exact method's FOH road error",
         ],
+    )
+    # --- 4. nonlinear paths --------------------------------------------------------------------
+    linear_ns = {r["n"]: r["wall"] / (r["n"] * N_SAMPLES) * 1e9 for r in batched}
+    rows = []
+    for label, kwargs in NONLINEAR_PATHS.items():
+        for r in bench_batched(params_all, sizes, road, 1 if max(sizes) > 10_000 else repeats, **kwargs):
+            ns = r["wall"] / (r["n"] * N_SAMPLES) * 1e9
+            rows.append([label, f"{r['n']:,}", fmt_time(r["wall"]), f"{ns:.2f}", f"{ns / linear_ns[r['n']]:.2f}"])
+    print_table(
+        "4. Nonlinear paths, qvm.simulate(keep_states=False), same batches",
+        ["path", "runs", "wall/call", "ns/run-step", "x linear"],
+        rows,
+        note=[
+            "best of 1 call after a warm-up for the full run's large batches (a 100k events call takes ~40 s)",
+            "lift-off: the tyre leaves the road on these bumps in every draw; events: substeps per run "
+            "from its fastest mode",
+        ],
+    )
+    rows = []
+    for label, kwargs in NONLINEAR_PATHS.items():
+        fast = qvm.simulate(ref, road, speed_kmh=SPEED_KMH, dt=DT, duration=DURATION, **kwargs)
+        truth = qvm.simulate(
+            ref, road, speed_kmh=SPEED_KMH, dt=DT, duration=DURATION, method="DOP853", road_input="sampled", **kwargs
+        )
+        dz = np.max(np.abs(fast.states[0, :, :2] - truth.states[0, :, :2]))
+        dpeak = abs(fast.metrics["peak_body_acc"][0] / truth.metrics["peak_body_acc"][0] - 1)
+        dloss = abs(fast.metrics["contact_loss_s"][0] - truth.metrics["contact_loss_s"][0])
+        rows.append([label, fast.method, f"{dz:.2e}", f"{dpeak:.1e}", f"{dloss:.1e}"])
+    print_table(
+        "4b. Nonlinear accuracy against DOP853 (rtol 1e-10, same sampled road), reference vehicle",
+        ["path", "method", "max|dz| [m]", "peak a_s rel.", "contact loss [s]"],
+        rows,
     )
     print(f"\nload average at end: {loadavg()} (1/5/15 min; timings are wall clock, shared machine)")
 
