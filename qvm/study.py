@@ -6,6 +6,8 @@ outputs with :mod:`qvm.store` (atomically). The results layout is DESIGN.md sect
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pandas as pd
 
@@ -32,7 +34,6 @@ __all__ = [
     "run_sobol_chunk",
     "gather_sobol_metrics",
     "analyze_sobol",
-    "concat_tables",
     "write_summary",
     "speed_label",
 ]
@@ -266,11 +267,12 @@ MIN_CONVERGENCE_N = 8
 
 
 def analyze_sobol(
-    vehicle_path, metrics_path, sobol: dict, speeds_kmh, tire, indices_path, s2_path, convergence_path=None
+    vehicle_path, metrics_path, sobol: dict, speeds_kmh, tires, indices_path, s2_path, convergence_path=None
 ):
-    """S1, ST (and S2) with bootstrap intervals for every metric at each speed, one tyre model.
+    """S1, ST (and S2) with bootstrap intervals for every metric at each speed and tyre model.
 
-    ``speeds_kmh`` is one speed or a list; the tables hold the speeds in that order. With
+    ``speeds_kmh`` and ``tires`` are one value or a list each; the tables hold the tyre models,
+    then the speeds, in that order. With
     ``convergence_path`` it also writes S1 and ST estimated from the first N/8, N/4 and N/2
     base samples (a prefix of a scrambled Sobol' design is a valid smaller design) next to N,
     so a user sees whether N was enough.
@@ -279,10 +281,12 @@ def analyze_sobol(
     problem = problem_from_spec(spec)
     n_expected = n_sobol_samples(sobol["n_base"], problem["num_vars"], sobol["second_order"])
     block = n_expected // sobol["n_base"]  # model runs per base sample
-    frames = read_table(metrics_path, filters=[("tire", "==", tire)])
+    frames = read_table(metrics_path)
     first, second, convergence = [], [], []
-    for speed_kmh in np.atleast_1d(speeds_kmh).astype(float):
-        frame = frames[frames["speed_kmh"] == speed_kmh].sort_values("sample")
+    for tire, speed_kmh in itertools.product(
+        [tires] if isinstance(tires, str) else tires, np.atleast_1d(speeds_kmh).astype(float)
+    ):
+        frame = frames[(frames["tire"] == tire) & (frames["speed_kmh"] == speed_kmh)].sort_values("sample")
         if not np.array_equal(frame["sample"].to_numpy(), np.arange(n_expected)):
             raise ValueError(
                 f"{metrics_path}: {tire} tyre at {speed_kmh:g} km/h has {len(frame)} samples; "
@@ -325,11 +329,6 @@ def analyze_sobol(
         conv = pd.concat(convergence, ignore_index=True)
         columns = ["speed_kmh", "tire", "metric", "n_base", "parameter", "S1", "S1_conf", "ST", "ST_conf"]
         write_table(conv[columns], convergence_path)  # metric order of the config, N ascending
-
-
-def concat_tables(paths, out_path):
-    """Stack tables of one layout (e.g. the per-speed index tables) in the order given."""
-    write_table(pd.concat([read_table(p) for p in paths], ignore_index=True), out_path)
 
 
 # --- summary ------------------------------------------------------------------------------

@@ -46,8 +46,6 @@ FIGURE_RULES = {"verification_figures", "speed_figures", "oat_figures", "sobol_f
 SOBOL_STAGE = {
     "sobol_samples",
     "sobol_chunk",
-    "sobol_metrics",
-    "sobol_indices_part",
     "sobol_indices",
     "sobol_figures",
     "index_tables",
@@ -542,7 +540,7 @@ def test_chunk_size_changes_nothing_in_the_results(project, tmp_path):
     m = _manifest(workdir / "results" / "micro" / "run.json")
     assert m["status"] == "partial" and m["sampling"]["chunks_per_speed"] == 2  # tables only, no figures
     planned = set(m["invocation"]["jobs_planned"])
-    assert {"sobol_samples", "sobol_chunk", "sobol_metrics", "sobol_indices"} <= planned
+    assert {"sobol_samples", "sobol_chunk", "sobol_indices"} <= planned
     assert not planned & (REFERENCE_DEPENDENTS | FIGURE_RULES)
     base, chunked = project / "results" / "micro", workdir / "results" / "micro"
     for rel in (

@@ -48,7 +48,9 @@ rule sobol_chunk:
         f"{SCRIPTS}/sobol_chunk.py"
 
 
-rule sobol_metrics:
+rule sobol_indices:
+    # gathers the chunks' metrics and analyses every tyre model and speed in one job: the
+    # analysis of one takes ~0.1 s, starting a job over a second
     priority: 10
     input:
         parts=expand(
@@ -59,28 +61,13 @@ rule sobol_metrics:
         ),
     output:
         metrics=f"{R}/sobol/metrics.parquet",
+        indices=f"{R}/sobol/indices.parquet",
+        s2=f"{R}/sobol/indices_s2.parquet",
+        convergence=f"{R}/sobol/convergence.parquet",
     log:
-        f"{LOGS}/sobol_metrics.log",
-    conda:
-        "../envs/qvm.yaml"
-    script:
-        f"{SCRIPTS}/sobol_metrics.py"
-
-
-rule sobol_indices_part:
-    priority: 10
-    # one job per tyre model for all speeds: an analysis takes under a second, less than
-    # starting a job
-    input:
-        metrics=f"{R}/sobol/metrics.parquet",
-    output:
-        indices=f"{R}/parts/sobol/indices_{{tire}}.parquet",
-        s2=f"{R}/parts/sobol/indices_s2_{{tire}}.parquet",
-        convergence=f"{R}/parts/sobol/convergence_{{tire}}.parquet",
-    log:
-        f"{LOGS}/sobol_indices_{{tire}}.log",
+        f"{LOGS}/sobol_indices.log",
     benchmark:
-        f"{BENCH}/sobol_indices_{{tire}}.tsv"
+        f"{BENCH}/sobol_indices.tsv"
     conda:
         "../envs/qvm.yaml"
     params:
@@ -88,23 +75,6 @@ rule sobol_indices_part:
         vehicle_data=vehicle_part("ranges"),
         sobol=config["sobol"],
         speeds=[float(speed) for speed in SPEEDS],
+        tires=TIRES,
     script:
         f"{SCRIPTS}/sobol_indices.py"
-
-
-rule sobol_indices:
-    priority: 10
-    input:
-        indices=expand(f"{R}/parts/sobol/indices_{{tire}}.parquet", tire=TIRES),
-        s2=expand(f"{R}/parts/sobol/indices_s2_{{tire}}.parquet", tire=TIRES),
-        convergence=expand(f"{R}/parts/sobol/convergence_{{tire}}.parquet", tire=TIRES),
-    output:
-        indices=f"{R}/sobol/indices.parquet",
-        s2=f"{R}/sobol/indices_s2.parquet",
-        convergence=f"{R}/sobol/convergence.parquet",
-    log:
-        f"{LOGS}/sobol_indices.log",
-    conda:
-        "../envs/qvm.yaml"
-    script:
-        f"{SCRIPTS}/sobol_indices_gather.py"
