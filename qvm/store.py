@@ -15,7 +15,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .outputs import CHANNEL_UNITS, METRIC_UNITS
+from .columns import CHANNEL_UNITS, METRIC_UNITS
 from .parameters import PARAMETER_UNITS
 
 __all__ = ["UNITS", "write_table", "TableWriter", "read_table", "read_units", "atomic_path"]
@@ -116,8 +116,9 @@ def _write_options(schema: pa.Schema) -> dict:
     floats = [f.name for f in schema if pa.types.is_floating(f.type) and f.name not in _DICTIONARY_FLOATS]
     others = [f.name for f in schema if f.name not in floats]
     return {
-        "compression": "zstd",
-        "compression_level": -1,  # zstd's fast mode: 20 % faster than level 1, files as small
+        # LZ4 (LZ4_RAW in the file): a float32 series part writes in 25 % less CPU than with
+        # zstd's fastest level and 40 % less than zstd level 1, for files 4 % larger
+        "compression": "lz4",
         "use_dictionary": others,
         "use_byte_stream_split": floats,
         "write_statistics": others,
