@@ -70,6 +70,10 @@ def study_config(chunk_size, rate, duration):
     return config
 
 
+def tire_config(config, tire):
+    return {**config, "tire_models": [tire]}  # a chunk job runs every tyre model; here one
+
+
 def requested_mb(workdir, config, tire):
     """What the resource helper of common.smk asks for this chunk (via a dry run's job list)."""
     out = subprocess.run(
@@ -91,7 +95,7 @@ def _target(tire):
 
 def measure(workdir, point):
     chunk_size, rate, duration, tire = point
-    config = study_config(chunk_size, rate, duration)
+    config = tire_config(study_config(chunk_size, rate, duration), tire)
     (workdir / "cal.yaml").write_text(yaml.safe_dump(config))
     shutil.rmtree(workdir / "results", ignore_errors=True)
     # samples first, on their own, so that the peak below is the chunk job's
@@ -105,7 +109,7 @@ def measure(workdir, point):
         if run.returncode != 0:
             raise SystemExit(f"snakemake failed for {point}:\n{run.stderr[-3000:]}")
     peak_mb = int(run.stdout.strip().splitlines()[-1]) / 1024  # ru_maxrss is in KiB on Linux
-    bench = workdir / "results/calibrate/benchmarks" / f"sobol_chunk_{tire}_v20_0000.tsv"
+    bench = workdir / "results/calibrate/benchmarks" / "sobol_chunk_v20_0000.tsv"
     with bench.open() as f:
         row = next(csv.DictReader(f, delimiter="\t"))
     return peak_mb, float(row["max_rss"]), float(row["s"]), requested_mb(workdir, config, tire)

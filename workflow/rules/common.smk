@@ -26,6 +26,13 @@ BENCH = f"{R}/benchmarks"
 SPEEDS = [qvm.study.speed_label(v) for v in config["speeds_kmh"]]
 TIRES = config["tire_models"]
 OAT_SPEED = config["oat"]["speed_kmh"]
+
+
+def each_tire(pattern):
+    """``pattern`` once per tyre model of the study: {tire} filled in, other wildcards kept."""
+    return [pattern.replace("{tire}", tire) for tire in TIRES]
+
+
 N_CHUNKS = qvm.study.chunk_count(config["sobol"])
 CHUNKS = [f"{i:04d}" for i in range(N_CHUNKS)]
 DPI = config["figures"]["dpi"]
@@ -99,7 +106,7 @@ def all_outputs():
 # holds its interpreter and libraries (~270 MB) plus the decimated time series of one batch of
 # its samples (qvm.study.series_batch_runs, ~96 MB of them whatever the chunk size), ~210 bytes
 # per (sample, stored time point) at the peak while they are converted and written (float64
-# states, float32 copies, Arrow buffers); its run time is chunk_size * steps run-steps
+# states, float32 copies, Arrow buffers); its run time is tyre models * chunk_size * steps run-steps
 # of the numba kernel (19 ns each on 2 threads for the linear tyre, 51 ns with lift-off, 145 ns
 # for a nonlinear suspension's events method, on this shared machine) plus start-up and, on a
 # fresh checkout, the JIT compilation (~1 min). Calibrated on the true peak RSS and wall time of
@@ -117,19 +124,25 @@ SOBOL_CHUNK_SECONDS_PER_STEP = 3e-7
 def sobol_chunk_resources(config, attempt=1):
     """mem_mb [MB] and runtime [min] of one sobol_chunk job of this study."""
     sobol = config["sobol"]
-    samples = qvm.sensitivity.n_sobol_samples(sobol["n_base"], len(qvm.parameters.PARAMETER_NAMES), sobol["second_order"])
-    chunk = min(sobol["chunk_size"], samples)  # the largest chunk holds at most every sample
+    samples = qvm.sensitivity.n_sobol_samples(
+        sobol["n_base"], len(qvm.parameters.PARAMETER_NAMES), sobol["second_order"]
+    )
+    chunk = min(
+        sobol["chunk_size"], samples
+    )  # the largest chunk holds at most every sample
     steps = round(config["simulation"]["duration"] / config["simulation"]["dt"])
     decimate = qvm.config.decimation(config)
     # the job simulates and writes its series a batch of runs at a time (qvm.study)
     per_run = steps // decimate + 1 if decimate else 0
-    points = min(chunk, qvm.study.series_batch_runs(per_run)) * per_run if decimate else 0
+    points = (
+        min(chunk, qvm.study.series_batch_runs(per_run)) * per_run if decimate else 0
+    )
     peak_mb = (
         SOBOL_CHUNK_BASE_MB
         + SOBOL_CHUNK_MB_PER_SAMPLE * chunk
         + SOBOL_CHUNK_MB_PER_POINT * points
     )
-    seconds = chunk * steps * SOBOL_CHUNK_SECONDS_PER_STEP
+    seconds = len(config["tire_models"]) * chunk * steps * SOBOL_CHUNK_SECONDS_PER_STEP
     return {
         "mem_mb": 256 * math.ceil(1.5 * peak_mb / 256) * attempt,
         "runtime": max(10, math.ceil(2 + 10 * seconds / 60)) * attempt,

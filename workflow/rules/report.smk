@@ -77,7 +77,6 @@ rule oat_figures:
 
 
 rule sobol_figures:
-    priority: 10
     input:
         indices=f"{R}/sobol/indices.parquet",
         s2=f"{R}/sobol/indices_s2.parquet",
@@ -100,6 +99,7 @@ rule sobol_figures:
         ),
     log:
         f"{LOGS}/sobol_figures_{{tire}}.log",
+    priority: 10
     conda:
         "../envs/qvm.yaml"
     params:

@@ -1,10 +1,10 @@
 rule sobol_samples:
-    # the Sobol stage is the critical path: start it first, fill idle cores with the rest
-    priority: 30
     output:
         samples=f"{R}/sobol/samples.parquet",
     log:
         f"{LOGS}/sobol_samples.log",
+    # the Sobol stage is the critical path: start it first, fill idle cores with the rest
+    priority: 30
     conda:
         "../envs/qvm.yaml"
     params:
@@ -16,21 +16,27 @@ rule sobol_samples:
 
 
 rule sobol_chunk:
-    priority: 20
-    # the numba kernel runs as many threads as the job has: one each for two jobs side by side
-    # on a laptop; the SLURM profile sets more (set-threads) and asks for as many CPUs
-    threads: 1
     input:
         samples=f"{R}/sobol/samples.parquet",
     output:
-        metrics=f"{R}/parts/sobol/tire={{tire}}/speed_kmh={{speed}}/metrics-{{chunk}}.parquet",
-        series=f"{R}/sobol/timeseries/speed_kmh={{speed}}/tire={{tire}}/part-{{chunk}}.parquet",
+        metrics=each_tire(
+            f"{R}/parts/sobol/tire={{tire}}/speed_kmh={{speed}}/metrics-{{chunk}}.parquet"
+        ),
+        series=each_tire(
+            f"{R}/sobol/timeseries/speed_kmh={{speed}}/tire={{tire}}/part-{{chunk}}.parquet"
+        ),
     log:
-        f"{LOGS}/sobol_chunk_{{tire}}_v{{speed}}_{{chunk}}.log",
+        f"{LOGS}/sobol_chunk_v{{speed}}_{{chunk}}.log",
     benchmark:
-        f"{BENCH}/sobol_chunk_{{tire}}_v{{speed}}_{{chunk}}.tsv"
+        f"{BENCH}/sobol_chunk_v{{speed}}_{{chunk}}.tsv"
+    # one job per (speed, chunk), every tyre model in it: one interpreter and numba start-up
+    # for all of them
+    priority: 20
     conda:
         "../envs/qvm.yaml"
+    # the numba kernel runs as many threads as the job has: one each for two jobs side by side
+    # on a laptop; the SLURM profile sets more (set-threads) and asks for as many CPUs
+    threads: 1
     resources:
         mem_mb=sobol_chunk_mem_mb,
         runtime=sobol_chunk_runtime,
@@ -44,14 +50,12 @@ rule sobol_chunk:
         decimate=qvm.config.decimation(config),
         road=config["road"],
         simulation=config["simulation"],
+        tires=TIRES,
     script:
         f"{SCRIPTS}/sobol_chunk.py"
 
 
 rule sobol_indices:
-    # gathers the chunks' metrics and analyses every tyre model and speed in one job: the
-    # analysis of one takes ~0.1 s, starting a job over a second
-    priority: 10
     input:
         parts=expand(
             f"{R}/parts/sobol/tire={{tire}}/speed_kmh={{speed}}/metrics-{{chunk}}.parquet",
@@ -68,6 +72,9 @@ rule sobol_indices:
         f"{LOGS}/sobol_indices.log",
     benchmark:
         f"{BENCH}/sobol_indices.tsv"
+    # gathers the chunks' metrics and analyses every tyre model and speed in one job: the
+    # analysis of one takes ~0.1 s, starting a job over a second
+    priority: 10
     conda:
         "../envs/qvm.yaml"
     params:

@@ -1,4 +1,4 @@
-# One (speed, chunk) job of the Sobol stage: qvm.study.run_sobol_chunk.
+# One (speed, chunk) job of the Sobol stage, every tyre model: qvm.study.run_sobol_chunk.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
@@ -10,16 +10,22 @@ numba.set_num_threads(min(snakemake.threads, numba.config.NUMBA_NUM_THREADS))  #
 
 from qvm.study import run_sobol_chunk  # noqa: E402
 
-run_sobol_chunk(
-    snakemake.params.vehicle,  # noqa: F821
-    snakemake.input.samples,  # noqa: F821
-    snakemake.params.road,  # noqa: F821
-    snakemake.params.speed,  # noqa: F821
-    snakemake.wildcards.tire,  # noqa: F821
-    snakemake.params.simulation,  # noqa: F821
-    snakemake.params.chunk,  # noqa: F821
-    snakemake.params.chunk_size,  # noqa: F821
-    snakemake.params.decimate,  # noqa: F821
+for tire, metrics, series in zip(
+    snakemake.params.tires,  # noqa: F821
     snakemake.output.metrics,  # noqa: F821
     snakemake.output.series,  # noqa: F821
-)
+    strict=True,
+):
+    run_sobol_chunk(
+        snakemake.params.vehicle,  # noqa: F821
+        snakemake.input.samples,  # noqa: F821
+        snakemake.params.road,  # noqa: F821
+        snakemake.params.speed,  # noqa: F821
+        tire,
+        snakemake.params.simulation,  # noqa: F821
+        snakemake.params.chunk,  # noqa: F821
+        snakemake.params.chunk_size,  # noqa: F821
+        snakemake.params.decimate,  # noqa: F821
+        metrics,
+        series,
+    )
