@@ -61,7 +61,9 @@ def sample_params(n, seed):
 
 
 def run_exact(params, road, **kwargs):
-    return qvm.simulate(params, road, speed_kmh=SPEED_KMH, dt=DT, duration=DURATION, keep_states=False, **kwargs)
+    return qvm.simulate(
+        params, road, speed_kmh=SPEED_KMH, dt=DT, duration=DURATION, keep_states=False, **kwargs
+    )
 
 
 # the nonlinear suspension of tests/test_nonlinear.py: 3000/7000 N s/m damper, cubic bump stop
@@ -380,7 +382,9 @@ def main(argv=None):
     for label, kwargs in NONLINEAR_PATHS.items():
         for r in bench_batched(params_all, sizes, road, 1 if max(sizes) > 10_000 else repeats, **kwargs):
             ns = r["wall"] / (r["n"] * N_SAMPLES) * 1e9
-            rows.append([label, f"{r['n']:,}", fmt_time(r["wall"]), f"{ns:.2f}", f"{ns / linear_ns[r['n']]:.2f}"])
+            rows.append(
+                [label, f"{r['n']:,}", fmt_time(r["wall"]), f"{ns:.2f}", f"{ns / linear_ns[r['n']]:.2f}"]
+            )
     print_table(
         "4. Nonlinear paths, qvm.simulate(keep_states=False), same batches",
         ["path", "runs", "wall/call", "ns/run-step", "x linear"],
@@ -395,7 +399,14 @@ def main(argv=None):
     for label, kwargs in NONLINEAR_PATHS.items():
         fast = qvm.simulate(ref, road, speed_kmh=SPEED_KMH, dt=DT, duration=DURATION, **kwargs)
         truth = qvm.simulate(
-            ref, road, speed_kmh=SPEED_KMH, dt=DT, duration=DURATION, method="DOP853", road_input="sampled", **kwargs
+            ref,
+            road,
+            speed_kmh=SPEED_KMH,
+            dt=DT,
+            duration=DURATION,
+            method="DOP853",
+            road_input="sampled",
+            **kwargs,
         )
         dz = np.max(np.abs(fast.states[0, :, :2] - truth.states[0, :, :2]))
         dpeak = abs(fast.metrics["peak_body_acc"][0] / truth.metrics["peak_body_acc"][0] - 1)

@@ -13,7 +13,7 @@ import sys
 import numpy as np
 
 from . import road as roads
-from .outputs import METRIC_UNITS
+from .columns import METRIC_UNITS
 from .parameters import LAJQI2012, VehicleFileError, load_vehicle
 from .road import RoadError
 from .solve import simulate

@@ -212,7 +212,7 @@ def _modes_resolved(spec, dt, where):
 
     import numpy as np
 
-    from .solve import check_time_step
+    from .model import check_time_step
 
     sets = [spec.parameters.as_array()]
     if spec.ranges:

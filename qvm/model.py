@@ -24,9 +24,8 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
-from .parameters import as_batch
+from .parameters import PARAMETER_NAMES, as_batch
 
 __all__ = [
     "GRAVITY",
@@ -41,11 +40,8 @@ __all__ = [
     "ForceModel",
     "TIRE_MODELS",
     "force_model",
-    "damper_per_unit",
-    "stop_force",
-    "suspension_force",
-    "tire_force",
-    "forces_along",
+    "SAMPLES_PER_PERIOD",
+    "check_time_step",
 ]
 
 GRAVITY = 9.81  # standard gravity used by the paper, eq. (16) [m/s^2]
@@ -152,7 +148,9 @@ def modes(params) -> Modes:
     omega_n = np.take_along_axis(omega_n, by_frequency, axis=1)
     zeta = np.take_along_axis(zeta, by_frequency, axis=1)
     pairs = np.take_along_axis(pairs, by_frequency[..., None], axis=1)
-    return Modes(eigenvalues=pairs.reshape(-1, 4), natural_frequency_hz=omega_n / (2 * np.pi), damping_ratio=zeta)
+    return Modes(
+        eigenvalues=pairs.reshape(-1, 4), natural_frequency_hz=omega_n / (2 * np.pi), damping_ratio=zeta
+    )
 
 
 def frequency_response(params, omega):
@@ -181,7 +179,8 @@ def frequency_response(params, omega):
 #
 # The nonlinear models are described to the compiled code by a ForceModel of plain arrays:
 # the damper curve per unit c_d (phi(v) = F(v) / c_d_reference, linear beyond the end nodes),
-# the velocities where its slope changes, the two end stops and the tyre contact law.
+# the velocities where its slope changes, the two end stops and the tyre contact law. The
+# compiled force laws themselves are in qvm.forces, so that this module needs no numba.
 
 
 class ForceModel(NamedTuple):
@@ -237,69 +236,37 @@ def force_model(suspension=None, tire="linear") -> ForceModel:
     kinks = v[1:-1][~np.isclose(slopes[1:], slopes[:-1], rtol=1e-12, atol=0.0)]
     phi = np.concatenate([phi, slopes])
     stops = np.array([np.inf, 0.0, 0.0, np.inf, 0.0, 0.0])
-    for offset, stop in ((0, getattr(suspension, "bump_stop", None)), (3, getattr(suspension, "rebound_stop", None))):
+    for offset, stop in (
+        (0, getattr(suspension, "bump_stop", None)),
+        (3, getattr(suspension, "rebound_stop", None)),
+    ):
         if stop is not None:
             stops[offset : offset + 3] = stop.gap, stop.stiffness, stop.cubic
     return ForceModel(v, phi, kinks, stops, tire == "liftoff")
 
 
-@njit(cache=True, inline="always")
-def damper_per_unit(v, nodes_v, nodes_phi):
-    """phi(v): the damper curve per unit c_d, linear between nodes and beyond the ends.
+# --- time step ------------------------------------------------------------------------------
 
-    ``nodes_phi`` holds the values at the n nodes followed by the n - 1 segment slopes.
+# dt must sample the fastest mode of every run at least this often (see check_time_step)
+SAMPLES_PER_PERIOD = 10
+
+
+def check_time_step(p, dt):
+    """Refuse a dt that cannot resolve the fastest mode of some parameter set of the batch.
+
+    The exact method is stable at any dt, but metrics are taken at the samples: a peak
+    between two samples of a mode sampled less than SAMPLES_PER_PERIOD times a period is
+    silently missed. The fastest mode is max |lambda| of A (the corner k_t = max, m_u = min
+    of a design is the stiffest).
     """
-    n = nodes_v.shape[0]
-    i = 0
-    while i < n - 2 and nodes_v[i + 1] <= v:
-        i += 1
-    return nodes_phi[i] + (v - nodes_v[i]) * nodes_phi[n + i]
-
-
-@njit(cache=True, inline="always")
-def stop_force(travel, gap, stiffness, cubic):
-    """k d + k3 d^3 with d = travel - gap when positive, else 0. [N]"""
-    d = travel - gap
-    if d <= 0.0:
-        return 0.0
-    return stiffness * d + cubic * d * d * d
-
-
-@njit(cache=True, inline="always")
-def suspension_force(compression, velocity, k_s, c_d, nodes_v, nodes_phi, stops):
-    """Force of spring, damper and stops pushing the body up (and the wheel down). [N]
-
-    compression = z_u - z_s [m], velocity = v_u - v_s [m/s].
-    """
-    return (
-        k_s * compression
-        + c_d * damper_per_unit(velocity, nodes_v, nodes_phi)
-        + stop_force(compression, stops[0], stops[1], stops[2])
-        - stop_force(-compression, stops[3], stops[4], stops[5])
-    )
-
-
-@njit(cache=True, inline="always")
-def tire_force(contact, liftoff):
-    """Total vertical tyre force from the contact function F_static + k_t (z_r - z_u). [N]"""
-    if liftoff and contact < 0.0:
-        return 0.0
-    return contact
-
-
-@njit(cache=True)
-def forces_along(params, z_r, states, nodes_v, nodes_phi, stops, liftoff, out):
-    """Suspension force, total tyre force and contact function along stored states.
-
-    params : (n_runs, 5); z_r : (n_t,); states : (n_runs, n_t, 4);
-    out : (3, n_runs, n_t), written: suspension force, f_z, contact function [N].
-    """
-    for r in range(states.shape[0]):
-        k_s, c_d, k_t, m_s, m_u = params[r, 0], params[r, 1], params[r, 2], params[r, 3], params[r, 4]
-        f_static = GRAVITY * (m_s + m_u)
-        for k in range(states.shape[1]):
-            z_u, z_s, v_u, v_s = states[r, k, 0], states[r, k, 1], states[r, k, 2], states[r, k, 3]
-            contact = f_static + k_t * (z_r[k] - z_u)
-            out[0, r, k] = suspension_force(z_u - z_s, v_u - v_s, k_s, c_d, nodes_v, nodes_phi, stops)
-            out[1, r, k] = tire_force(contact, liftoff)
-            out[2, r, k] = contact
+    A, _ = state_matrices(p)
+    rate = np.abs(np.linalg.eigvals(A)).max(axis=1)  # [rad/s]
+    limit = 2 * np.pi / SAMPLES_PER_PERIOD
+    worst = int(np.argmax(rate))
+    if rate[worst] * dt > limit:
+        names = ", ".join(f"{n}={v:g}" for n, v in zip(PARAMETER_NAMES, p[worst], strict=True))
+        raise ValueError(
+            f"dt = {dt:g} s is too coarse for parameter set {worst} ({names}): its fastest "
+            f"eigenvalue, |lambda| = {rate[worst]:.4g} rad/s, needs dt <= {limit / rate[worst]:.3g} s "
+            f"({SAMPLES_PER_PERIOD} samples per 2 pi / |lambda|)"
+        )

@@ -34,7 +34,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .model import GRAVITY, forces_along
+from .columns import CHANNEL_UNITS, METRIC_DESCRIPTIONS, METRIC_NAMES, METRIC_UNITS
+from .forces import suspension_force, tire_force
+from .model import GRAVITY, force_model
 from .parameters import as_batch
 
 __all__ = [
@@ -50,44 +52,16 @@ __all__ = [
     "negative_fraction",
 ]
 
-CHANNEL_UNITS = {
-    "t": "s",
-    "z_r": "m",
-    "z_u": "m",
-    "z_s": "m",
-    "v_u": "m/s",
-    "v_s": "m/s",
-    "a_u": "m/s^2",
-    "a_s": "m/s^2",
-    "f_tire": "N",
-    "f_z": "N",
-    "travel": "m",
-}
-METRIC_UNITS = {
-    "peak_body_acc": "m/s^2",
-    "rms_body_acc": "m/s^2",
-    "peak_tire_force": "N",
-    "min_tire_force": "N",
-    "max_travel": "m",
-    "contact_loss_s": "s",
-    "contact_loss_events": "1",
-}
-METRIC_DESCRIPTIONS = {
-    "peak_body_acc": "peak body acceleration max|a_s|, ride comfort",
-    "rms_body_acc": "RMS body acceleration over the simulated window, ride comfort",
-    "peak_tire_force": "peak dynamic tyre force max|f_tire|, road holding",
-    "min_tire_force": "minimum total tyre force min f_z (eq. 16); < 0 means the tyre left the road",
-    "max_travel": "maximum suspension travel max|z_s - z_u| (eq. 17)",
-    "contact_loss_s": "total time the tyre is off the road (linear tyre: f_z < 0)",
-    "contact_loss_events": "number of times f_z drops below 0",
-}
-METRIC_NAMES = tuple(METRIC_UNITS)
 N_METRICS = len(METRIC_NAMES)
 # slots of the in-loop accumulator; the sum of squares becomes the RMS in metric_finish
 _PEAK_ACC, _SUM_SQ_ACC, _PEAK_FTIRE, _MIN_FZ, _MAX_TRAVEL, _LOSS_S, _LOSS_EVENTS = range(N_METRICS)
 
 
-def channels(params, timepts, z_r, states, forces=None):
+# rows of the array fill_channels writes, in DESIGN.md order; "contact" is dropped before storing
+_CHANNEL_ROWS = ("z_r", "z_u", "z_s", "v_u", "v_s", "a_u", "a_s", "f_tire", "f_z", "travel", "contact")
+
+
+def channels(params, timepts, z_r, states, forces=None, dtype=np.float64):
     """All time-series channels of DESIGN.md section 2.
 
     Parameters
@@ -101,42 +75,66 @@ def channels(params, timepts, z_r, states, forces=None):
         (z_u, z_s, v_u, v_s). [m, m, m/s, m/s]
     forces : ForceModel, optional
         Nonlinear force laws (:func:`qvm.model.force_model`); default the paper's linear model.
+    dtype : numpy dtype, optional
+        Of the channels other than ``t``: computed in double precision, stored as ``dtype``
+        (float32 for the decimated series of a study).
 
     Returns
     -------
-    dict of str to ndarray, shape (n_runs, n_t) (``t`` and ``z_r`` broadcast), plus the
-    contact function under ``"contact"`` (dropped before storing)
+    dict of str to ndarray, shape (n_runs, n_t), each C-contiguous except ``t`` (broadcast),
+    plus the contact function under ``"contact"`` (dropped before storing)
     """
-    p = as_batch(params)
-    k_s, c_d, k_t, m_s, m_u = (col[:, None] for col in p.T)
-    states = np.asarray(states, dtype=float)
-    z_u, z_s, v_u, v_s = np.moveaxis(states, -1, 0)
-    f_static = GRAVITY * (m_s + m_u)
-    if forces is None or forces.is_linear:
-        suspension = k_s * (z_u - z_s) + c_d * (v_u - v_s)  # spring + damper force on the body [N]
-        f_tire = k_t * (z_r[None, :] - z_u)
-        contact = f_static + f_tire
-    else:
-        out = np.empty((3, *z_u.shape))
-        forces_along(p, np.ascontiguousarray(z_r, dtype=float), np.ascontiguousarray(states),
-                     forces.damper_velocity, forces.damper_shape, forces.stops, forces.liftoff, out)
-        suspension, f_total, contact = out
-        f_tire = f_total - f_static
-    shape = z_u.shape
-    return {
-        "t": np.broadcast_to(timepts, shape),
-        "z_r": np.broadcast_to(z_r, shape),
-        "z_u": z_u,
-        "z_s": z_s,
-        "v_u": v_u,
-        "v_s": v_s,
-        "a_u": (f_tire - suspension) / m_u,
-        "a_s": suspension / m_s,
-        "f_tire": f_tire,
-        "f_z": f_static + f_tire,
-        "travel": z_s - z_u,
-        "contact": contact,
-    }
+    p = np.ascontiguousarray(as_batch(params))
+    states = np.ascontiguousarray(states, dtype=float)
+    linear = forces is None or forces.is_linear
+    laws = force_model() if forces is None else forces
+    out = np.empty((len(_CHANNEL_ROWS), *states.shape[:2]), dtype)
+    fill_channels(
+        p,
+        np.ascontiguousarray(z_r, dtype=float),
+        states,
+        linear,
+        laws.damper_velocity,
+        laws.damper_shape,
+        laws.stops,
+        laws.liftoff,
+        out,
+    )
+    return {"t": np.broadcast_to(timepts, states.shape[:2]), **dict(zip(_CHANNEL_ROWS, out, strict=True))}
+
+
+@njit(cache=True)
+def fill_channels(params, z_r, states, linear, nodes_v, nodes_phi, stops, liftoff, out):
+    """The channels of :func:`channels` along stored states, in one pass.
+
+    params : (n_runs, 5); z_r : (n_t,); states : (n_runs, n_t, 4); out : (11, n_runs, n_t) of
+    any float type, written in the order of ``_CHANNEL_ROWS``. ``linear``: the paper's spring,
+    damper and tyre, in closed form; otherwise the force laws of :mod:`qvm.forces`.
+    """
+    for r in range(states.shape[0]):
+        k_s, c_d, k_t, m_s, m_u = params[r, 0], params[r, 1], params[r, 2], params[r, 3], params[r, 4]
+        f_static = GRAVITY * (m_s + m_u)
+        for k in range(states.shape[1]):
+            z_u, z_s, v_u, v_s = states[r, k, 0], states[r, k, 1], states[r, k, 2], states[r, k, 3]
+            if linear:
+                suspension = k_s * (z_u - z_s) + c_d * (v_u - v_s)  # spring + damper on the body [N]
+                f_tire = k_t * (z_r[k] - z_u)
+                contact = f_static + f_tire
+            else:
+                suspension = suspension_force(z_u - z_s, v_u - v_s, k_s, c_d, nodes_v, nodes_phi, stops)
+                contact = f_static + k_t * (z_r[k] - z_u)
+                f_tire = tire_force(contact, liftoff) - f_static
+            out[0, r, k] = z_r[k]
+            out[1, r, k] = z_u
+            out[2, r, k] = z_s
+            out[3, r, k] = v_u
+            out[4, r, k] = v_s
+            out[5, r, k] = (f_tire - suspension) / m_u
+            out[6, r, k] = suspension / m_s
+            out[7, r, k] = f_tire
+            out[8, r, k] = f_static + f_tire
+            out[9, r, k] = z_s - z_u
+            out[10, r, k] = contact
 
 
 def metrics(params, timepts, z_r, states, forces=None):

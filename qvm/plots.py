@@ -23,7 +23,7 @@ from matplotlib.textpath import TextPath  # noqa: E402
 from matplotlib.ticker import FixedLocator, MaxNLocator  # noqa: E402
 from matplotlib.transforms import Affine2D  # noqa: E402
 
-from .outputs import METRIC_UNITS  # noqa: E402
+from .columns import METRIC_UNITS  # noqa: E402
 from .parameters import PARAMETER_DESCRIPTIONS, PARAMETER_NAMES, PARAMETER_UNITS  # noqa: E402
 from .store import atomic_path  # noqa: E402
 

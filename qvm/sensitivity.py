@@ -183,7 +183,9 @@ def sobol_indices(
     st_conf = z * boot_st.std(axis=0, ddof=1)
     s2_conf = z * boot_s2.std(axis=0, ddof=1)
 
-    first_total = pd.DataFrame({"parameter": names, "S1": s1, "S1_conf": s1_conf, "ST": st, "ST_conf": st_conf})
+    first_total = pd.DataFrame(
+        {"parameter": names, "S1": s1, "S1_conf": s1_conf, "ST": st, "ST_conf": st_conf}
+    )
     second = pd.DataFrame({**pair_columns, "S2": s2, "S2_conf": s2_conf})
     return first_total, second
 

@@ -26,12 +26,29 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, prange
 
-from . import model, outputs
-from .model import GRAVITY, N_STATES, ForceModel, force_model, state_matrices, static_tire_load
+from . import forces, outputs
+from .model import (
+    GRAVITY,
+    N_STATES,
+    SAMPLES_PER_PERIOD,
+    ForceModel,
+    check_time_step,
+    force_model,
+    state_matrices,
+    static_tire_load,
+)
 from .parameters import PARAMETER_NAMES, VehicleSpec, as_batch
 from .road import Road
 
-__all__ = ["SimulationResult", "check_time_step", "discretize", "time_grid", "simulate", "METHODS"]
+__all__ = [
+    "SimulationResult",
+    "check_time_step",
+    "SAMPLES_PER_PERIOD",
+    "discretize",
+    "time_grid",
+    "simulate",
+    "METHODS",
+]
 
 METHODS = ("auto", "exact", "events", "rk4", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 IVP_METHODS = METHODS[4:]
@@ -47,8 +64,6 @@ _GRID_RTOL = 1e-9
 # Taylor expm: the scaled matrix has 1-norm <= EXPM_THETA; 0.5^19 / 19! ~ 1e-23 remainder
 EXPM_THETA = 0.5
 EXPM_DEGREE = 18
-# dt must sample the fastest mode of every run at least this often (see check_time_step)
-SAMPLES_PER_PERIOD = 10
 # runs advanced together by one core; 32 measured fastest on AVX2 (16: +8 %, 64: +15 %)
 LANES = 32
 
@@ -95,11 +110,14 @@ class SimulationResult:
     def n_runs(self) -> int:
         return self.params.shape[0]
 
-    def channels(self) -> dict[str, np.ndarray]:
-        """Every channel of DESIGN.md section 2, arrays of shape (n_runs, n_out)."""
+    def channels(self, dtype=np.float64) -> dict[str, np.ndarray]:
+        """Every channel of DESIGN.md section 2, arrays of shape (n_runs, n_out).
+
+        ``dtype`` is that of every channel but ``t`` (computed in double precision either way).
+        """
         if self.states is None:
             raise ValueError("this run kept no states (keep_states=False); rerun with keep_states=True")
-        ch = outputs.channels(self.params, self.timepts, self.road, self.states, self.forces)
+        ch = outputs.channels(self.params, self.timepts, self.road, self.states, self.forces, dtype=dtype)
         del ch["contact"]
         return ch
 
@@ -142,27 +160,6 @@ def time_grid(dt, duration):
     if n_steps < 1 or abs(n_steps * dt - duration) > _GRID_RTOL * duration:
         raise ValueError(f"'duration' = {duration} s must be a whole number of steps of dt = {dt} s")
     return np.arange(n_steps + 1) * dt
-
-
-def check_time_step(p, dt):
-    """Refuse a dt that cannot resolve the fastest mode of some parameter set of the batch.
-
-    The exact method is stable at any dt, but metrics are taken at the samples: a peak
-    between two samples of a mode sampled less than SAMPLES_PER_PERIOD times a period is
-    silently missed. The fastest mode is max |lambda| of A (the corner k_t = max, m_u = min
-    of a design is the stiffest).
-    """
-    A, _ = state_matrices(p)
-    rate = np.abs(np.linalg.eigvals(A)).max(axis=1)  # [rad/s]
-    limit = 2 * np.pi / SAMPLES_PER_PERIOD
-    worst = int(np.argmax(rate))
-    if rate[worst] * dt > limit:
-        names = ", ".join(f"{n}={v:g}" for n, v in zip(PARAMETER_NAMES, p[worst], strict=True))
-        raise ValueError(
-            f"dt = {dt:g} s is too coarse for parameter set {worst} ({names}): its fastest "
-            f"eigenvalue, |lambda| = {rate[worst]:.4g} rad/s, needs dt <= {limit / rate[worst]:.3g} s "
-            f"({SAMPLES_PER_PERIOD} samples per 2 pi / |lambda|)"
-        )
 
 
 def _check_finite(metric_array, p, method):
@@ -551,8 +548,8 @@ def _derivative_nl(x, z_r, pr, nodes_v, nodes_phi, stops, liftoff, dx):
 @njit(cache=True, inline="always")
 def _accelerations(z_u, z_s, v_u, v_s, z_r, pr, nodes_v, nodes_phi, stops, liftoff):
     """(a_u, a_s) of the nonlinear model. [m/s^2]"""
-    f_susp = model.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
-    f_tire = model.tire_force(pr[5] + pr[2] * (z_r - z_u), liftoff) - pr[5]
+    f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
+    f_tire = forces.tire_force(pr[5] + pr[2] * (z_r - z_u), liftoff) - pr[5]
     return (f_tire - f_susp) * pr[7], f_susp * pr[6]  # pr[6], pr[7] = 1/m_s, 1/m_u
 
 
@@ -694,8 +691,8 @@ def _events_kernel(
         _any_switch(active, g, z_u, z_s, v_u, v_s, u[0], pr, kinks, stops)
         acc = np.empty((outputs.N_METRICS, 1))
         contact = pr[5] + pr[2] * (u[0] - z_u)
-        f_z = model.tire_force(contact, liftoff)
-        f_susp = model.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
+        f_z = forces.tire_force(contact, liftoff)
+        f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
         outputs.metric_init(acc, 0, contact, f_z, f_susp * pr[6], f_z - pr[5], z_s - z_u)
         if keep:
             for i in range(4):
@@ -719,8 +716,8 @@ def _events_kernel(
                     n0, n1, n2, n3 = x[0], x[1], x[2], x[3]
                 z_u, z_s, v_u, v_s = n0, n1, n2, n3
             contact_new = pr[5] + pr[2] * (u[k + 1] - z_u)
-            f_z = model.tire_force(contact_new, liftoff)
-            f_susp = model.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
+            f_z = forces.tire_force(contact_new, liftoff)
+            f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
             outputs.metric_update(
                 acc, 0, contact, contact_new, f_z, f_susp * pr[6], f_z - pr[5], z_s - z_u, dt
             )

@@ -11,7 +11,7 @@ import itertools
 import numpy as np
 import pandas as pd
 
-from . import outputs
+from .columns import METRIC_NAMES, METRIC_UNITS
 from .model import modes
 from .parameters import PARAMETER_NAMES, load_vehicle
 from .road import CosineBumps, SineInTime
@@ -22,7 +22,6 @@ from .sensitivity import (
     sobol_design,
     sobol_indices,
 )
-from .solve import LANES, simulate
 from .store import TableWriter, read_table, write_table
 
 __all__ = [
@@ -49,16 +48,13 @@ def _series(result, run=None, float32=False, **ids) -> dict:
 
     ``float32`` stores the signals (not ``t``) in single precision.
     """
-    ch = result.channels()
+    ch = result.channels(dtype=np.float32 if float32 else np.float64)
     rows = slice(None) if run is None else slice(run, run + 1)
     n = ch["t"][rows].size
     data = {
         key: np.full(n, value) if not isinstance(value, np.ndarray) else value for key, value in ids.items()
     }
-    for name, values in ch.items():
-        flat = np.empty(n, np.float32 if float32 and name != "t" else np.float64)
-        flat.reshape(values[rows].shape)[...] = values[rows]  # one pass: gather, cast, store
-        data[name] = flat
+    data.update({name: np.ascontiguousarray(values[rows]).reshape(-1) for name, values in ch.items()})
     return data
 
 
@@ -75,6 +71,8 @@ def run_verification(vehicle_path, verification: dict, dt: float, series_path, m
     The paper's linear suspension: the exact solution and RK4 (the paper's method). A vehicle
     with nonlinear elements: the events method and DOP853 (rtol 1e-10) on the same road.
     """
+    from .solve import simulate  # numba: imported by the jobs that simulate only
+
     spec = load_vehicle(vehicle_path)
     road = SineInTime(amplitude=verification["amplitude"], omega=verification["omega"])
     series, metrics = [], []
@@ -99,6 +97,8 @@ def run_speed(
     metrics_path,
 ):
     """Reference vehicle on the bump road at one speed, once per tyre model (Figs 8-11)."""
+    from .solve import simulate  # numba: imported by the jobs that simulate only
+
     spec = load_vehicle(vehicle_path)
     road = CosineBumps.from_config(road_config)
     series, metrics = [], []
@@ -116,6 +116,8 @@ def run_speed(
 
 def run_oat(vehicle_path, road_config: dict, speed_kmh: float, simulation: dict, series_path, metrics_path):
     """One-at-a-time runs of Table 3 at one speed (Figs 12-14), long format."""
+    from .solve import simulate  # numba: imported by the jobs that simulate only
+
     spec = load_vehicle(vehicle_path)
     design = oat_design(spec)
     result = simulate(
@@ -156,7 +158,7 @@ def gather_metrics(paths, out_path):
         "level",
         "value",
         *PARAMETER_NAMES,
-        *outputs.METRIC_NAMES,
+        *METRIC_NAMES,
     ]
     write_table(frame.reindex(columns=columns), out_path)
 
@@ -178,6 +180,7 @@ def chunk_count(sobol: dict) -> int:
     return -(-n // sobol["chunk_size"])
 
 
+_LANES = 32  # qvm.solve.LANES, written out so that the Snakefile does not import numba
 SERIES_BATCH_BYTES = 96e6  # [B] time series held at once by a Sobol chunk job, whatever its size
 _SERIES_BYTES_PER_POINT = 200  # float64 states and channels, float32 copies, Arrow buffers
 
@@ -187,7 +190,7 @@ def series_batch_runs(n_points: int) -> int:
     samples of each run's series: a whole number of the kernel's lanes within
     :data:`SERIES_BATCH_BYTES`."""
     runs = int(SERIES_BATCH_BYTES // (_SERIES_BYTES_PER_POINT * n_points))
-    return max(LANES, runs - runs % LANES)
+    return max(_LANES, runs - runs % _LANES)
 
 
 def run_sobol_chunk(
@@ -211,6 +214,8 @@ def run_sobol_chunk(
     time, so that the job's memory is bounded by that batch, not by ``chunk_size``. (A run's
     result does not depend on the batch it is in.)
     """
+    from .solve import simulate  # numba: imported by the jobs that simulate only
+
     spec = load_vehicle(vehicle_path)
     samples = read_table(samples_path)
     part = samples.iloc[chunk * chunk_size : (chunk + 1) * chunk_size]
@@ -245,7 +250,9 @@ def run_sobol_chunk(
                 metrics.setdefault(name, []).append(values)
             if keep:
                 # decimated series are for looking at, not for metrics: float32 halves the dataset
-                series.write(_series(result, float32=True, sample=np.repeat(ids[lo : lo + batch], result.timepts.size)))
+                series.write(
+                    _series(result, float32=True, sample=np.repeat(ids[lo : lo + batch], result.timepts.size))
+                )
         if not keep:
             series.write({"sample": np.empty(0, np.int64)})
         frame = pd.DataFrame({"sample": ids, "speed_kmh": float(speed_kmh), "tire": tire})
@@ -393,7 +400,7 @@ def write_summary(
         "",
     ]
     if len(tires) > 1:
-        pivot = speeds_all.pivot_table(index="speed_kmh", columns="tire", values=list(outputs.METRIC_NAMES))
+        pivot = speeds_all.pivot_table(index="speed_kmh", columns="tire", values=list(METRIC_NAMES))
         header = " | ".join(
             f"{m} {t}" for m in ("peak_body_acc", "peak_tire_force", "contact_loss_s") for t in tires
         )
@@ -431,7 +438,7 @@ def write_summary(
     rankings = {}
     for metric, group in indices.groupby("metric", sort=False):
         lines += [
-            f"### {metric} [{outputs.METRIC_UNITS[metric]}]",
+            f"### {metric} [{METRIC_UNITS[metric]}]",
             "",
             "| tyre | speed [km/h] | ranking (ST ± half-width) |",
             "|---|---|---|",

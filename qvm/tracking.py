@@ -409,7 +409,7 @@ def _headline(study_dir: Path) -> tuple[dict | None, list | None, list | None]:
 
     Everything is per tyre model (``tire``: linear, liftoff) as well as per speed [km/h].
     """
-    from .outputs import METRIC_UNITS
+    from .columns import METRIC_UNITS
     from .store import read_table
 
     headline = indices = top = None
@@ -728,7 +728,7 @@ _REGISTRY_TEXT = (
 
 def _registry_units(columns) -> dict:
     """Unit of every registry column: metric columns (and their per-tyre copies) carry the metric's."""
-    from .outputs import METRIC_UNITS
+    from .columns import METRIC_UNITS
 
     units = {}
     for column in columns:
@@ -790,7 +790,7 @@ def _format_table(frame: pd.DataFrame) -> str:
 
 def format_registry(registry: pd.DataFrame) -> str:
     """The registry as a text table (what ``qvm runs`` prints)."""
-    from .outputs import METRIC_UNITS
+    from .columns import METRIC_UNITS
 
     if registry.empty:
         return "no runs found"
@@ -1002,7 +1002,7 @@ def compare_runs(ref_a: str, ref_b: str, results_dir="results") -> Comparison:
         vehicle over the bumps. ``indices``: speed_kmh, tire, metric, parameter, ST and its
         confidence half-width in A and B, and B - A.
     """
-    from .outputs import METRIC_UNITS
+    from .columns import METRIC_UNITS
     from .parameters import PARAMETER_NAMES
 
     a, b = resolve_run(ref_a, results_dir), resolve_run(ref_b, results_dir)

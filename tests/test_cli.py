@@ -135,3 +135,17 @@ def test_road_and_sine_are_exclusive(capsys):
         main(["simulate", "--road", "x.csv", "--sine", "0.1", "2"])
     assert exit_info.value.code == 2
     assert "not allowed with argument" in capsys.readouterr().err
+
+
+def test_the_workflow_and_table_jobs_import_without_numba():
+    # the Snakefile imports these and so do the jobs that only read tables or draw figures;
+    # numba and its start-up belong to the jobs that simulate
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, qvm, qvm.config, qvm.study, qvm.store, qvm.tracking, qvm.plots, qvm.sensitivity;"
+        "print('numba' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

@@ -98,7 +98,6 @@ def test_reference_vehicle_modes(truth, table1):
     np.testing.assert_allclose(m.damping_ratio[0], [0.46793, 1.00885], rtol=1e-4)
 
 
-
 @pytest.mark.parametrize(
     "p",
     [pytest.param(p, id=name) for name, p in OAT_SETS.items()],

@@ -95,10 +95,13 @@ def test_series_batches_change_nothing_and_bound_the_batch(tmp_path, monkeypatch
 
 
 def test_series_batch_is_whole_lanes_within_the_budget():
+    from qvm.solve import LANES
+
+    assert study._LANES == LANES  # written out in qvm.study so that it needs no numba
     for points in (2, 151, 601, 12001, 10**7):
         runs = study.series_batch_runs(points)
-        assert runs % 32 == 0 and runs >= 32
-        assert runs == 32 or runs * points * study._SERIES_BYTES_PER_POINT <= study.SERIES_BATCH_BYTES
+        assert runs % LANES == 0 and runs >= LANES
+        assert runs == LANES or runs * points * study._SERIES_BYTES_PER_POINT <= study.SERIES_BATCH_BYTES
 
 
 # --- through Snakemake ----------------------------------------------------------------------

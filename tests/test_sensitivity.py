@@ -121,7 +121,9 @@ def test_estimates_and_intervals_equal_salib(second_order, n_resamples):
     problem = {"num_vars": 5, "names": [f"x{i + 1}" for i in range(5)], "bounds": [[0, 1]] * 5}
     Y = 3.0 + 2.0 * sobol_g(sobol_design(problem, 256, second_order=second_order, seed=5), a)
     first, second = sobol_indices(problem, Y, second_order=second_order, num_resamples=n_resamples, seed=8608)
-    ref = salib_sobol.analyze(problem, Y, calc_second_order=second_order, num_resamples=n_resamples, seed=8608)
+    ref = salib_sobol.analyze(
+        problem, Y, calc_second_order=second_order, num_resamples=n_resamples, seed=8608
+    )
     for key in ("S1", "S1_conf", "ST", "ST_conf"):
         np.testing.assert_allclose(first[key], ref[key], rtol=1e-12, atol=1e-15, err_msg=key)
     if second_order:
