@@ -6,7 +6,7 @@ memory of the largest job, and the time of each stage (from the ``benchmark:`` f
 
     python benchmarks/bench_study.py                      # default study, N = 1024
     python benchmarks/bench_study.py --n 1024 4096 16384 --timeseries off on
-    python benchmarks/bench_study.py --scaling            # wall and memory against N and dt
+    python benchmarks/bench_study.py --scaling            # wall and memory against N and dt, series off and on
     python benchmarks/bench_study.py --tires linear       # only the paper's tyre model
 """
 
@@ -107,23 +107,46 @@ def main(argv=None):
     tires = {} if args.tires is None else {"tire_models": list(args.tires)}
 
     if args.scaling:
-        rows = []
-        for n in (256, 1024, 4096):
-            r = run_case({"sobol": {"n_base": n, "timeseries_rate_hz": 0}, **tires})
-            rows.append(("N", n, r))
-        for dt in (0.002, 0.001, 0.0005):
-            r = run_case(
+        # metrics only: the cost of the arithmetic and the jobs around it; then series on, where
+        # a chunk job's memory would grow with its samples if it held them all at once
+        cases = [
+            ("N", n, {"sobol": {"n_base": n, "timeseries_rate_hz": 0}}) for n in (256, 1024, 4096, 16384)
+        ]
+        cases += [
+            (
+                "dt",
+                dt,
                 {
                     "sobol": {"n_base": 1024, "timeseries_rate_hz": 0},
                     "simulation": {"dt": dt, "duration": 12.0},
-                    **tires,
-                }
+                },
             )
-            rows.append(("dt", dt, r))
-        print(f"\n{'varied':<7} {'value':>8} {'wall [s]':>9} {'chunk job-s':>12} {'chunk max RSS [MB]':>19}")
-        for kind, value, r in rows:
+            for dt in (0.002, 0.001, 0.0005)
+        ]
+        cases += [
+            ("N+series", n, {"sobol": {"n_base": n, "timeseries_rate_hz": 50}}) for n in (256, 1024, 4096)
+        ]
+        print(
+            f"\n{'varied':<9} {'value':>8} {'run-steps':>10} {'wall [s]':>9} {'chunk job-s':>12} "
+            f"{'ns/run-step':>12} {'largest process [MB]':>21} {'results [MB]':>13}"
+        )
+        for kind, value, overrides in cases:
+            r = run_case({**overrides, **tires})
+            config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+            n_base = overrides["sobol"]["n_base"]
+            dt = overrides.get("simulation", config["simulation"])["dt"]
+            n_tires = len(tires.get("tire_models", config["tire_models"]))
+            run_steps = n_base * 12 * len(config["speeds_kmh"]) * n_tires * round(12.0 / dt)
             chunk = r["stages"].get("sobol_chunk", [0, 0, 0])
-            print(f"{kind:<7} {value:>8g} {r['wall']:>9.1f} {chunk[0]:>12.1f} {chunk[2]:>19.0f}")
+            print(
+                f"{kind:<9} {value:>8g} {run_steps:>10.3g} {r['wall']:>9.1f} {chunk[0]:>12.1f} "
+                f"{chunk[0] / run_steps * 1e9:>12.2f} {r['peak_mb']:>21.0f} {r['results_mb']:>13.0f}",
+                flush=True,
+            )
+        print(
+            "  run-steps = N (2D + 2) samples x speeds x tyre models x duration / dt; ns/run-step = "
+            "chunk job-seconds / run-steps (single-thread jobs, start-up included)"
+        )
         return
 
     for n in args.n:
