@@ -80,8 +80,8 @@ NONLINEAR_PATHS = {  # label: simulate() keywords
 
 @contextmanager
 def discretize_timer():
-    """Wrap qvm.solve.discretize (looked up at call time by the exact method) to time it."""
-    original = solve.discretize
+    """Wrap qvm.solve._discretize_matrices (looked up at call time by the exact method) to time it."""
+    original = solve._discretize_matrices
     calls = []
 
     def timed(*args, **kwargs):
@@ -90,11 +90,11 @@ def discretize_timer():
         calls.append(time.perf_counter() - t0)
         return out
 
-    solve.discretize = timed
+    solve._discretize_matrices = timed
     try:
         yield calls
     finally:
-        solve.discretize = original
+        solve._discretize_matrices = original
 
 
 def cpu_model():
@@ -303,8 +303,8 @@ def main(argv=None):
         note=[
             f"run-steps = runs x {N_SAMPLES}; ns/run-step is wall time, core-ns multiplies by the "
             f"{numba.get_num_threads()} numba threads",
-            "discretize = qvm.solve.discretize (the numba Taylor expm of the 6x6 augmented "
-            "matrices of every run), timed inside the same call;",
+            "discretize = the numba Taylor expm of the 6x6 augmented matrices of every run "
+            "(qvm.solve._discretize_matrices), timed inside the same call;",
             "rest = road sampling, coefficient packing and the compiled recurrence with in-loop metrics;",
             "cpu/wall = process CPU time / wall time of the best call (up to the thread count when "
             "nothing else competes)",
