@@ -174,7 +174,7 @@ class TableWriter:
         elif not table.schema.equals(self._schema, check_metadata=False):
             # a column that is nullable in one batch only would otherwise make the schemas differ
             table = table.cast(self._schema)
-        self._writer.write_table(table, row_group_size=table.num_rows)
+        self._writer.write_table(table, row_group_size=max(table.num_rows, 1))  # 0 is refused
 
     def __exit__(self, exc_type, exc, tb):
         try:

@@ -94,6 +94,14 @@ def test_series_batches_change_nothing_and_bound_the_batch(tmp_path, monkeypatch
         pd.testing.assert_frame_equal(frame, whole[name], check_exact=True, obj=name)
 
 
+def test_a_metrics_only_chunk_writes_metrics_and_an_empty_series_part(tmp_path):
+    samples = tmp_path / "samples.parquet"
+    study.make_sobol_samples(VEHICLE, SOBOL, samples)
+    metrics, series = tmp_path / "metrics.parquet", tmp_path / "part-0000.parquet"
+    study.run_sobol_chunk(VEHICLE, samples, ROAD, 40.0, "liftoff", SIMULATION, 0, 100, 0, metrics, series)
+    assert len(read_table(metrics)) == 100 and read_table(series).empty
+
+
 def test_series_batch_is_whole_lanes_within_the_budget():
     from qvm.solve import LANES
 

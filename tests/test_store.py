@@ -170,3 +170,11 @@ def test_table_writer_leaves_nothing_when_interrupted(tmp_path):
         with TableWriter(tmp_path / "empty.parquet"):
             pass
     assert not (tmp_path / "empty.parquet").exists()
+
+
+def test_table_writer_takes_an_empty_batch(tmp_path):
+    from qvm.store import TableWriter
+
+    with TableWriter(tmp_path / "none.parquet", metadata={"decimate": 0}) as out:
+        out.write({"sample": np.empty(0, np.int64)})  # a metrics-only chunk's series part
+    assert read_table(tmp_path / "none.parquet").empty
