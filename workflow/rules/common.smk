@@ -115,7 +115,7 @@ def all_outputs():
 import math
 
 SOBOL_CHUNK_BASE_MB = 270  # interpreter, numpy/numba/pandas/pyarrow, samples, metrics
-SOBOL_CHUNK_MB_PER_SAMPLE = 0.005
+SOBOL_CHUNK_MB_PER_SAMPLE = 0.001  # per-run arrays of the solver and the metrics
 SOBOL_CHUNK_MB_PER_POINT = 210e-6  # per (sample, stored time point)
 # [s] per run and time step on 2 threads, any integration path
 SOBOL_CHUNK_SECONDS_PER_STEP = 3e-7
