@@ -130,9 +130,9 @@ def main(argv=None):
             f"\n{'varied':<9} {'value':>8} {'run-steps':>10} {'wall [s]':>9} {'chunk job-s':>12} "
             f"{'ns/run-step':>12} {'largest process [MB]':>21} {'results [MB]':>13}"
         )
+        config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
         for kind, value, overrides in cases:
             r = run_case({**overrides, **tires})
-            config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
             n_base = overrides["sobol"]["n_base"]
             dt = overrides.get("simulation", config["simulation"])["dt"]
             n_tires = len(tires.get("tire_models", config["tire_models"]))

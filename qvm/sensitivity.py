@@ -234,10 +234,8 @@ def _saltelli(A, B, AB, BA, pairs):
     eps = np.finfo(float).eps
     D = AB.shape[1]
     y = np.concatenate([A, B])
-    if np.ptp(y) <= eps:  # SALib: constant A and B give zero indices (with a warning there)
-        return np.zeros(D), np.zeros(D), np.zeros(len(pairs))
     var = np.var(y)
-    if not var > eps:
+    if np.ptp(y) <= eps or not var > eps:  # SALib: constant A and B give zero indices
         return np.zeros(D), np.zeros(D), np.zeros(len(pairs))
     s1 = np.array([np.mean(B * (AB[:, j] - A)) / var for j in range(D)])
     st = np.array([0.5 * np.mean((A - AB[:, j]) ** 2) / var for j in range(D)])

@@ -185,6 +185,12 @@ SERIES_BATCH_BYTES = 96e6  # [B] time series held at once by a Sobol chunk job, 
 _SERIES_BYTES_PER_POINT = 200  # float64 states and channels, float32 copies, Arrow buffers
 
 
+def stored_points(simulation: dict, decimate: int) -> int:
+    """Samples of each run's series that a Sobol chunk stores (0 when ``decimate`` is 0)."""
+    steps = round(simulation["duration"] / simulation["dt"])
+    return steps // decimate + 1 if decimate else 0
+
+
 def series_batch_runs(n_points: int) -> int:
     """Runs simulated and written at once by a Sobol chunk job that stores ``n_points``
     samples of each run's series: a whole number of the kernel's lanes within
@@ -225,8 +231,7 @@ def run_sobol_chunk(
         )
     keep = decimate > 0
     road = CosineBumps.from_config(road_config)
-    steps = round(simulation["duration"] / simulation["dt"])
-    batch = series_batch_runs(steps // decimate + 1) if keep else len(part)
+    batch = series_batch_runs(stored_points(simulation, decimate)) if keep else len(part)
     ids = part["sample"].to_numpy()
     params = part[list(PARAMETER_NAMES)].to_numpy()
     metrics = {}
