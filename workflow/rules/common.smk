@@ -134,7 +134,9 @@ def sobol_chunk_resources(config, attempt=1):
     decimate = qvm.config.decimation(config)
     # the job simulates and writes its series a batch of runs at a time (qvm.study)
     per_run = qvm.study.stored_points(config["simulation"], decimate)
-    points = min(chunk, qvm.study.series_batch_runs(per_run)) * per_run if per_run else 0
+    points = (
+        min(chunk, qvm.study.series_batch_runs(per_run)) * per_run if per_run else 0
+    )
     peak_mb = (
         SOBOL_CHUNK_BASE_MB
         + SOBOL_CHUNK_MB_PER_SAMPLE * chunk
