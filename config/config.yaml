@@ -1,5 +1,5 @@
 # The paper's study (Lajqi et al. 2012): Table 1 vehicle, Table 2 road, Table 3 ranges.
-# Keys, units and bounds: workflow/schemas/config.schema.yaml.
+# Keys, units and bounds: qvm/schemas/config.schema.yaml.
 study: lajqi2012
 vehicle: config/vehicles/lajqi2012.yaml
 
@@ -11,7 +11,7 @@ road:
 
 speeds_kmh: [10, 20, 40]
 
-# tyre contact: linear (the paper) and liftoff (the tyre only pushes; DESIGN.md section 3)
+# tyre contact: linear (the paper) and liftoff (the tyre only pushes; docs/design.md, section 3)
 tire_models: [linear, liftoff]
 
 simulation:

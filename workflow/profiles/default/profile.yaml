@@ -1,4 +1,4 @@
-# Laptop profile (DESIGN.md section 1): snakemake --profile workflow/profiles/default
+# Laptop profile (docs/design.md, section 7): snakemake --profile workflow/profiles/default
 # Snakemake does not pick this up by itself (it looks for profiles/default/ next to the
 # Snakefile, which is at the top of the repository); `make run` passes -j2 directly instead.
 cores: 2
