@@ -1,73 +1,94 @@
-"""The project's own Sobol path (qvm.sensitivity) on test functions with analytic indices."""
+"""The project's own Sobol path (qvm.sensitivity) on SALib's test functions with analytic indices,
+and its bootstrap against SALib's estimators as the oracle."""
+
+import itertools
 
 import numpy as np
 import pytest
+from SALib.analyze import sobol as salib_sobol
+from SALib.test_functions import Ishigami, Sobol_G
 
 from qvm.parameters import LAJQI2012, PARAMETER_NAMES
 from qvm.sensitivity import (
-    ishigami,
-    ishigami_indices,
+    _bootstrap,
     n_sobol_samples,
     oat_design,
     problem_from_spec,
     sobol_design,
-    sobol_g,
-    sobol_g_indices,
     sobol_indices,
 )
 
 ISHIGAMI = {"num_vars": 3, "names": ["x1", "x2", "x3"], "bounds": [[-np.pi, np.pi]] * 3}
+G_A = np.array([0, 1, 4.5, 9, 99.0])  # Sobol' G coefficients: one dominant input, then ever less important
+G_PROBLEM = {"num_vars": 5, "names": [f"x{i + 1}" for i in range(5)], "bounds": [[0, 1]] * 5}
+
+# Tolerances where qvm's bootstrap and SALib sum the same terms in a different order (a BLAS
+# matrix product against numpy's pairwise mean). The indices are fractions of the variance of a
+# standardised output, O(1), each a ratio of means of N terms of O(1); reordering a float64 sum of
+# N terms moves it by at most ~N eps = 256 * 2.2e-16 = 6e-14 at the N = 256 used here, and S2
+# subtracts two S1 estimates, tripling that: 2e-13 (observed: 2e-15).
+INDEX_ATOL = 2e-13
+# conf = z std(ddof=1) of R estimates; an error d in each moves the std by at most d sqrt(R / (R - 1))
+# <= 1.42 d, times z = 1.96 at 95 %: 1.96 * 1.42 * 2e-13 = 6e-13.
+CONF_ATOL = 6e-13
+
+
+def ishigami_truth(a=7.0, b=0.1):
+    """Analytic S1, ST and S13 of the Ishigami function (Ishigami & Homma 1990; SALib ships none).
+
+    With x_i uniform on [-pi, pi], f = sin x1 (1 + b x3^4) + a sin^2 x2 splits into
+    f1 = sin x1 (1 + b E[x3^4]), f2 = a (sin^2 x2 - 1/2) and f13 = b sin x1 (x3^4 - E[x3^4]),
+    with E[sin^2] = 1/2, E[x3^4] = pi^4 / 5, E[x3^8] = pi^8 / 9, Var[sin^2 x2] = 1/8. So
+    V1 = (1 + b pi^4 / 5)^2 / 2, V2 = a^2 / 8, V13 = (b^2 / 2) (pi^8 / 9 - pi^8 / 25), V3 = 0.
+    """
+    v1 = 0.5 * (1 + b * np.pi**4 / 5) ** 2
+    v2 = a**2 / 8
+    v13 = b**2 * np.pi**8 * (1 / 18 - 1 / 50)
+    var = v1 + v2 + v13
+    return np.array([v1, v2, 0.0]) / var, np.array([v1 + v13, v2, v13]) / var, v13 / var
 
 
 def test_ishigami_analytic_values():
-    # Ishigami & Homma (1990) with a = 7, b = 0.1: the values quoted throughout the literature
-    truth = ishigami_indices(a=7.0, b=0.1).set_index("parameter")
-    np.testing.assert_allclose(truth["S1"], [0.3139, 0.4424, 0.0], atol=1e-4)
-    np.testing.assert_allclose(truth["ST"], [0.5576, 0.4424, 0.2437], atol=1e-4)
+    # a = 7, b = 0.1: the values quoted throughout the literature (and in SALib's Ishigami docstring)
+    s1, st, _ = ishigami_truth(a=7.0, b=0.1)
+    np.testing.assert_allclose(s1, [0.3139, 0.4424, 0.0], atol=1e-4)
+    np.testing.assert_allclose(st, [0.5576, 0.4424, 0.2437], atol=1e-4)
 
 
 def test_ishigami_through_project_sampling_and_analysis():
     X = sobol_design(ISHIGAMI, 2**13, second_order=True, seed=101)
     assert X.shape == (n_sobol_samples(2**13, 3, True), 3)
-    first, second = sobol_indices(ISHIGAMI, ishigami(X), second_order=True, num_resamples=200, seed=7)
-    truth = ishigami_indices().set_index("parameter")
-    got = first.set_index("parameter")
+    first, second = sobol_indices(
+        ISHIGAMI, Ishigami.evaluate(X), second_order=True, num_resamples=200, seed=7
+    )
+    s1, st, s13 = ishigami_truth()
     # SALib's own regression tests use atol 5e-2 on S1/ST at N = 1000-ish; we are tighter at N = 8192
-    np.testing.assert_allclose(got["S1"], truth["S1"], atol=3e-2)
-    np.testing.assert_allclose(got["ST"], truth["ST"], atol=3e-2)
+    np.testing.assert_allclose(first["S1"], s1, atol=3e-2)
+    np.testing.assert_allclose(first["ST"], st, atol=3e-2)
     # the analytic value lies inside the bootstrap interval widened by the sampling slack
-    assert np.all(np.abs(got["ST"] - truth["ST"]) < got["ST_conf"] + 2e-2)
+    assert np.all(np.abs(first["ST"] - st) < first["ST_conf"] + 2e-2)
     s2 = second.set_index(["parameter_i", "parameter_j"])["S2"]
-    # only x1-x3 interact: V13 / V
-    v13 = 0.1**2 * np.pi**8 * (1 / 18 - 1 / 50)
-    var = 0.5 * (1 + 0.1 * np.pi**4 / 5) ** 2 + 49 / 8 + v13
-    assert s2[("x1", "x3")] == pytest.approx(v13 / var, abs=5e-2)
+    assert s2[("x1", "x3")] == pytest.approx(s13, abs=5e-2)  # only x1 and x3 interact
     assert abs(s2[("x1", "x2")]) < 5e-2 and abs(s2[("x2", "x3")]) < 5e-2
 
 
-@pytest.mark.parametrize("a", [[0, 1, 4.5, 9, 99], [0, 0, 0, 9, 9]], ids=["g-classic", "g-two-important"])
+@pytest.mark.parametrize("a", [G_A.tolist(), [0, 0, 0, 9, 9]], ids=["g-classic", "g-two-important"])
 def test_sobol_g_through_project_path(a):
     a = np.array(a, dtype=float)
     problem = {"num_vars": a.size, "names": [f"x{i + 1}" for i in range(a.size)], "bounds": [[0, 1]] * a.size}
     X = sobol_design(problem, 2**12, second_order=False, seed=11)
-    first, second = sobol_indices(problem, sobol_g(X, a), second_order=False, num_resamples=100, seed=3)
-    truth = sobol_g_indices(a)
+    first, second = sobol_indices(
+        problem, Sobol_G.evaluate(X, a), second_order=False, num_resamples=100, seed=3
+    )
     assert second.empty
-    np.testing.assert_allclose(first["S1"], truth["S1"], atol=3e-2)
-    np.testing.assert_allclose(first["ST"], truth["ST"], atol=3e-2)
-
-
-def test_sobol_g_analytic_sums():
-    # without interactions (one important input) S1 = ST = 1 for it
-    truth = sobol_g_indices([0.0, 1e9, 1e9])
-    assert truth["S1"].iloc[0] == pytest.approx(1.0, abs=1e-8)
-    assert truth["S1"].sum() <= truth["ST"].sum() + 1e-12
+    np.testing.assert_allclose(first["S1"], Sobol_G.sensitivity_index(a), atol=3e-2)
+    np.testing.assert_allclose(first["ST"], Sobol_G.total_sensitivity_index(a), atol=3e-2)
 
 
 def test_design_is_seeded_and_seed_matters():
     problem = problem_from_spec(LAJQI2012)
     a = sobol_design(problem, 64, seed=5)
-    np.testing.assert_array_equal(a, sobol_design(problem, 64, seed=5))
+    np.testing.assert_array_equal(a, sobol_design(problem, 64, seed=5))  # same call, same machine
     assert not np.array_equal(a, sobol_design(problem, 64, seed=6))
     lo, hi = np.array(problem["bounds"]).T
     assert np.all((a >= lo) & (a <= hi))
@@ -94,7 +115,7 @@ def test_constant_output_gives_nan_not_garbage():
 def test_negative_estimates_are_not_clipped():
     # x3 has S1 = 0; at N = 32 with this seed its estimate is -0.036: reported, not clipped to 0
     X = sobol_design(ISHIGAMI, 32, second_order=False, seed=4)
-    first, _ = sobol_indices(ISHIGAMI, ishigami(X), second_order=False, num_resamples=50, seed=4)
+    first, _ = sobol_indices(ISHIGAMI, Ishigami.evaluate(X), second_order=False, num_resamples=50, seed=4)
     assert first["S1"].iloc[2] == pytest.approx(-0.0363, abs=1e-3)
     assert first["S1_conf"].iloc[2] > 0
 
@@ -106,44 +127,89 @@ def test_oat_design_matches_table3():
     for row in design.itertuples():
         lower, upper = LAJQI2012.ranges[row.parameter]
         expected = {"lower": lower, "reference": ref[row.parameter], "upper": upper}[row.level]
-        assert row.value == expected
+        assert row.value == expected  # copied, not computed
         for name in PARAMETER_NAMES:
             assert getattr(row, name) == (expected if name == row.parameter else ref[name])
+
+
+def _g_output(second_order):
+    # shifted and scaled so that the standardisation inside the analysis matters
+    return 3.0 + 2.0 * Sobol_G.evaluate(sobol_design(G_PROBLEM, 256, second_order=second_order, seed=5), G_A)
 
 
 @pytest.mark.parametrize("second_order", [True, False], ids=["second-order", "first-order"])
 @pytest.mark.parametrize("n_resamples", [2, 64, 150], ids=lambda r: f"{r}-resamples")
 def test_estimates_and_intervals_equal_salib(second_order, n_resamples):
-    # qvm computes SALib's estimators in one vectorised pass; SALib itself is the oracle
-    from SALib.analyze import sobol as salib_sobol
-
-    a = [0, 1, 4.5, 9, 99]
-    problem = {"num_vars": 5, "names": [f"x{i + 1}" for i in range(5)], "bounds": [[0, 1]] * 5}
-    Y = 3.0 + 2.0 * sobol_g(sobol_design(problem, 256, second_order=second_order, seed=5), a)
-    first, second = sobol_indices(problem, Y, second_order=second_order, num_resamples=n_resamples, seed=8608)
-    ref = salib_sobol.analyze(
-        problem, Y, calc_second_order=second_order, num_resamples=n_resamples, seed=8608
+    # SALib's analyze is the oracle: same estimators, same resample indices (same seed)
+    Y = _g_output(second_order)
+    first, second = sobol_indices(
+        G_PROBLEM, Y, second_order=second_order, num_resamples=n_resamples, seed=8608
     )
-    for key in ("S1", "S1_conf", "ST", "ST_conf"):
-        np.testing.assert_allclose(first[key], ref[key], rtol=1e-12, atol=1e-15, err_msg=key)
+    ref = salib_sobol.analyze(
+        G_PROBLEM, Y, calc_second_order=second_order, num_resamples=n_resamples, seed=8608
+    )
+    for key in ("S1", "ST"):
+        np.testing.assert_allclose(first[key], ref[key], rtol=0, atol=INDEX_ATOL, err_msg=key)
+        np.testing.assert_allclose(
+            first[f"{key}_conf"], ref[f"{key}_conf"], rtol=0, atol=CONF_ATOL, err_msg=key
+        )
     if second_order:
         i, j = np.triu_indices(5, 1)
-        np.testing.assert_allclose(second["S2"], ref["S2"][i, j], rtol=1e-12, atol=1e-15)
-        np.testing.assert_allclose(second["S2_conf"], ref["S2_conf"][i, j], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(second["S2"], ref["S2"][i, j], rtol=0, atol=INDEX_ATOL)
+        np.testing.assert_allclose(second["S2_conf"], ref["S2_conf"][i, j], rtol=0, atol=CONF_ATOL)
     else:
         assert second.empty
 
 
+@pytest.mark.parametrize("n_resamples", [2, 64, 150], ids=lambda r: f"{r}-resamples")
+def test_every_resample_equals_salib_estimators(n_resamples):
+    # stronger than the intervals: each resampled S1, ST and S2 of the one-product bootstrap equals
+    # SALib's estimator called on the gathered arrays A[r], AB[r, j], B[r] of the same indices r
+    Y = _g_output(True)
+    Y = (Y - Y.mean()) / Y.std()
+    N, D = 256, 5
+    A, B, AB, BA = salib_sobol.separate_output_values(Y, D, N, True)
+    pairs = list(itertools.combinations(range(D), 2))
+    r = np.random.default_rng(8608).integers(N, size=(N, n_resamples))
+    s1, st, s2 = _bootstrap(A, B, AB, BA, pairs, r)
+    assert s1.shape == st.shape == (n_resamples, D) and s2.shape == (n_resamples, len(pairs))
+    for j in range(D):
+        np.testing.assert_allclose(
+            s1[:, j], salib_sobol.first_order(A[r], AB[r, j], B[r]), rtol=0, atol=INDEX_ATOL
+        )
+        np.testing.assert_allclose(
+            st[:, j], salib_sobol.total_order(A[r], AB[r, j], B[r]), rtol=0, atol=INDEX_ATOL
+        )
+    for p, (j, k) in enumerate(pairs):
+        oracle = salib_sobol.second_order(A[r], AB[r, j], AB[r, k], BA[r, j], B[r])
+        np.testing.assert_allclose(s2[:, p], oracle, rtol=0, atol=INDEX_ATOL)
+
+
+def test_bootstrap_of_constant_resamples_is_zero():
+    # SALib's analyze gives a zero interval when every drawn A and B value is the same
+    N, D = 8, 3
+    A, B = np.ones(N), np.ones(N)
+    AB = np.random.default_rng(1).normal(size=(N, D))
+    r = np.zeros((N, 4), dtype=int)
+    s1, st, s2 = _bootstrap(A, B, AB, None, [], r)
+    assert not s1.any() and not st.any() and s2.shape == (4, 0)
+
+
 def test_s1_st_without_s2_equal_the_full_analysis():
     X = sobol_design(ISHIGAMI, 128, second_order=True, seed=9)
-    full, _ = sobol_indices(ISHIGAMI, ishigami(X), num_resamples=40, seed=2)
-    fast, second = sobol_indices(ISHIGAMI, ishigami(X), num_resamples=40, seed=2, with_s2=False)
+    full, _ = sobol_indices(ISHIGAMI, Ishigami.evaluate(X), num_resamples=40, seed=2)
+    fast, second = sobol_indices(ISHIGAMI, Ishigami.evaluate(X), num_resamples=40, seed=2, with_s2=False)
     assert second.empty
-    np.testing.assert_array_equal(fast.to_numpy(), full.to_numpy())
+    # the point estimates are the same SALib calls on the same inputs: identical
+    np.testing.assert_array_equal(fast[["S1", "ST"]].to_numpy(), full[["S1", "ST"]].to_numpy())
+    # the intervals come from matrix products of different widths (without and with the S2 terms),
+    # which a BLAS may block and sum differently: equal to the rounding of those sums
+    for key in ("S1_conf", "ST_conf"):
+        np.testing.assert_allclose(fast[key], full[key], rtol=0, atol=CONF_ATOL, err_msg=key)
     with pytest.raises(ValueError, match="second-order design"):
-        sobol_indices(ISHIGAMI, ishigami(X[: 128 * 5]), second_order=False, with_s2=True)
+        sobol_indices(ISHIGAMI, Ishigami.evaluate(X[: 128 * 5]), second_order=False, with_s2=True)
     with pytest.raises(ValueError, match="at least 2 bootstrap resamples"):
-        sobol_indices(ISHIGAMI, ishigami(X), num_resamples=1)
+        sobol_indices(ISHIGAMI, Ishigami.evaluate(X), num_resamples=1)
 
 
 @pytest.mark.parametrize("size", [0, 79, 81], ids=str)
