@@ -1,7 +1,8 @@
 """Parquet tables with units in the schema: every field carries ``unit`` in its metadata.
 
-Writes are atomic: a table is written to a temporary file beside its target and renamed over
-it, so a killed writer never leaves a file that looks complete.
+Writes are atomic and durable: a table is written to a temporary file beside its target,
+flushed to disk, renamed over the target and the rename flushed, so neither a killed writer nor
+a power loss leaves a file that looks complete but is not.
 """
 
 from __future__ import annotations
@@ -69,7 +70,12 @@ def _umask() -> int:
 
 
 class atomic_path:
-    """Context manager yielding a temporary path that replaces ``path`` on success only."""
+    """Context manager yielding a temporary path that replaces ``path`` on success only.
+
+    On success the temporary file's data are fsynced before the rename and the folder's entry
+    after it: without the first, a power loss after the rename can leave ``path`` naming a file
+    whose blocks never reached the disk; without the second, the rename itself may be lost.
+    """
 
     def __init__(self, path):
         self.path = Path(path)
@@ -84,11 +90,29 @@ class atomic_path:
         return self.tmp
 
     def __exit__(self, exc_type, exc, tb):
-        if exc_type is None:
-            os.replace(self.tmp, self.path)
-        else:
+        if exc_type is not None:
             self.tmp.unlink(missing_ok=True)
+            return False
+        try:
+            _fsync(self.tmp)
+            os.replace(self.tmp, self.path)
+        except BaseException:
+            self.tmp.unlink(missing_ok=True)
+            raise
+        _fsync(self.path.parent)
         return False
+
+
+def _fsync(path: Path) -> None:
+    """Flush a file's data, or a folder's entries, to the disk."""
+    if path.is_dir() and not hasattr(os, "O_DIRECTORY"):
+        return  # Windows cannot open a folder; NTFS journals the rename itself
+    # read-only is enough: fsync flushes the file (or folder), whatever the descriptor's mode
+    fd = os.open(path, os.O_RDONLY | (os.O_DIRECTORY if path.is_dir() else 0))
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
 
 
 def _prepare(frame, units, metadata) -> pa.Table:

@@ -13,7 +13,7 @@ from qvm.road import paper_road
 from qvm.solve import simulate
 from qvm.store import read_table, read_units, write_table
 
-# DESIGN.md section 2: time-series columns and their SI units
+# docs/design.md, section 2: time-series columns and their SI units
 DESIGN_UNITS = {
     "t": "s",
     "z_r": "m",
@@ -116,6 +116,56 @@ def test_failed_write_leaves_an_existing_file_untouched(tmp_path, timeseries, mo
     assert [p.name for p in tmp_path.iterdir()] == ["x.parquet"]
     monkeypatch.undo()
     pd.testing.assert_frame_equal(read_table(target), timeseries)
+
+
+def _record_fsync_and_replace(monkeypatch):
+    """Record, in order, each fsync (the inode it flushed, and whether a folder) and os.replace."""
+    calls = []
+    fsync, replace = os.fsync, os.replace
+
+    def recording_fsync(fd):
+        info = os.fstat(fd)
+        calls.append(("fsync", info.st_ino, stat.S_ISDIR(info.st_mode)))
+        fsync(fd)
+
+    def recording_replace(src, dst):
+        calls.append(("replace", os.stat(src).st_ino, os.fspath(dst)))
+        replace(src, dst)
+
+    monkeypatch.setattr(os, "fsync", recording_fsync)
+    monkeypatch.setattr(os, "replace", recording_replace)
+    return calls
+
+
+def _write_with_table_writer(frame, path):
+    from qvm.store import TableWriter
+
+    with TableWriter(path) as out:
+        out.write(frame)
+
+
+@pytest.mark.parametrize("write", [write_table, _write_with_table_writer], ids=["write_table", "TableWriter"])
+def test_file_is_fsynced_before_the_rename_and_the_folder_after(tmp_path, timeseries, monkeypatch, write):
+    # the order that survives a power loss: data on disk, then the name, then the name on disk
+    calls = _record_fsync_and_replace(monkeypatch)
+    target = tmp_path / "sub" / "x.parquet"
+    write(timeseries.head(5), target)
+    file_inode, folder_inode = target.stat().st_ino, target.parent.stat().st_ino
+    assert calls == [
+        ("fsync", file_inode, False),
+        ("replace", file_inode, os.fspath(target)),
+        ("fsync", folder_inode, True),
+    ]
+
+
+def test_failed_fsync_leaves_no_file(tmp_path, timeseries, monkeypatch):
+    def failing_fsync(fd):
+        raise OSError("I/O error (simulated)")
+
+    monkeypatch.setattr(os, "fsync", failing_fsync)
+    with pytest.raises(OSError, match="I/O error"):
+        write_table(timeseries.head(5), tmp_path / "x.parquet")
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_overwrite_replaces_the_file(tmp_path, timeseries):
