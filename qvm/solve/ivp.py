@@ -26,8 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, prange
 
-from . import forces, outputs
-from .model import (
+from .. import forces, outputs
+from ..model import (
     GRAVITY,
     N_STATES,
     SAMPLES_PER_PERIOD,
@@ -37,8 +37,8 @@ from .model import (
     state_matrices,
     static_tire_load,
 )
-from .parameters import PARAMETER_NAMES, VehicleSpec, as_batch
-from .road import Road
+from ..parameters import PARAMETER_NAMES, VehicleSpec, as_batch
+from ..road import Road
 
 __all__ = [
     "SimulationResult",
