@@ -1,37 +1,36 @@
 """Study configuration: schema validation with defaults, then the checks a schema cannot say.
 
-The schema (``workflow/schemas/config.schema.yaml``) gives every key its type, unit, bounds
-and default. :func:`check_study` adds what a schema cannot say: every number finite (a YAML
-``.nan`` passes every JSON Schema bound), integers written as integers, N a power of two, the
-duration a whole number of steps and long enough to cover the road at the slowest speed, the
-step fine enough for the shortest bump at the fastest speed and for the verification sine, the
+The schema (``qvm/schemas/config.schema.yaml``, package data read by :mod:`qvm.schemas`) gives
+every key its type, unit, bounds and default; its type checker takes a number as finite and an
+integer as written without a decimal point. :func:`check_study` adds what a schema cannot say:
+N a power of two, the duration a whole number of steps and long enough to cover the road at the
+slowest speed, the step fine enough for the shortest bump at the fastest speed, for the
+verification sine and for the fastest mode of every parameter set the study runs, the
 time-series rate dividing the sample rate, and a valid vehicle file. Every message names the
 config file and the key.
 """
 
 from __future__ import annotations
 
-import functools
 import math
+import os
 from pathlib import Path
 
-import jsonschema
 import yaml
 
+from . import schemas
 from .parameters import VehicleFileError, load_vehicle, read_yaml
 from .road import KMH, CosineBumps, RoadError
 
 __all__ = [
     "ConfigError",
-    "SCHEMA_PATH",
     "MIN_STEPS_PER_FEATURE",
     "load_config",
+    "find_vehicle",
     "validate_schema",
     "check_study",
     "decimation",
 ]
-
-SCHEMA_PATH = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
 
 # Fewest steps of dt over which a bump passes (at the fastest speed) or the verification sine
 # completes a period. The solver takes the road linear between samples: at 10 steps a
@@ -45,44 +44,61 @@ class ConfigError(ValueError):
     """A study configuration breaks a rule; the message names the file and the key."""
 
 
-def _with_defaults(validator_class):
-    # jsonschema validates but does not fill defaults; this is the documented extension
-    validate_properties = validator_class.VALIDATORS["properties"]
-
-    def set_defaults(validator, properties, instance, schema):
-        for name, sub in properties.items():
-            if isinstance(instance, dict) and "default" in sub:
-                instance.setdefault(name, _copy(sub["default"]))
-        yield from validate_properties(validator, properties, instance, schema)
-
-    return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
-
-
-@functools.cache
-def _schema(schema_path=SCHEMA_PATH) -> dict:
-    return yaml.safe_load(Path(schema_path).read_text())
-
-
-def _copy(value):
-    return yaml.safe_load(yaml.safe_dump(value))
-
-
-def validate_schema(config: dict, where="config", schema_path=SCHEMA_PATH) -> dict:
-    """Validate against the JSON Schema, filling defaults in place; return the config."""
-    schema = _copy(_schema(schema_path))
-    validator = _with_defaults(jsonschema.Draft202012Validator)(schema)
-    errors = sorted(validator.iter_errors(config), key=lambda e: list(e.absolute_path))
+def validate_schema(config: dict, where="config") -> dict:
+    """Validate against the study config schema, filling defaults in place; return the config."""
+    errors = schemas.errors(config, "config")
     if errors:
-        err = errors[0]
-        key = ".".join(str(p) for p in err.absolute_path) or "(top level)"
-        # the schema's description of the key says what it is and its unit
-        about = err.schema.get("description") if isinstance(err.schema, dict) else None
-        raise ConfigError(f"{where}: key '{key}': {err.message}" + (f" ({about})" if about else ""))
+        raise ConfigError(_message(errors[0], where))
     return config
 
 
+def _message(error, where) -> str:
+    """jsonschema's message, or for a number the stricter type checker refused, what it wants."""
+    key = ".".join(str(p) for p in error.absolute_path) or "(top level)"
+    value = error.instance
+    # the schema's description of the key says what it is and its unit
+    about = error.schema.get("description") if isinstance(error.schema, dict) else None
+    about = f" ({about})" if about else ""
+    if error.validator == "type" and isinstance(value, float) and not math.isfinite(value):
+        return f"{where}: key '{key}' = {value} must be a finite number{about}"
+    if error.validator == "type" and isinstance(value, float) and error.validator_value == "integer":
+        example = int(value) if value.is_integer() else round(value)
+        return (
+            f"{where}: key '{key}' = {value!r} must be an integer; expected it written without a "
+            f"decimal point, e.g. {example}{about}"
+        )
+    return f"{where}: key '{key}': {error.message}{about}"
+
+
+def find_vehicle(vehicle, config_path=None) -> Path:
+    """Where the vehicle file named by a config's ``vehicle`` key is.
+
+    An absolute path is taken as it is. A relative one (``config/vehicles/x.yaml``, relative to
+    the project root where Snakemake runs) is looked up in the working directory first and, if
+    absent there, in the config file's folder and each of its parents, so that
+    ``qvm check /path/to/project/config/config.yaml`` finds the project's vehicle from anywhere.
+
+    Returns
+    -------
+    Path
+        The first candidate that exists, else ``vehicle`` itself (which then is not found).
+    """
+    vehicle = Path(vehicle)
+    if vehicle.is_absolute() or vehicle.is_file() or config_path is None:
+        return vehicle
+    folder = Path(os.path.abspath(config_path)).parent
+    for base in [folder, *folder.parents]:
+        if (base / vehicle).is_file():
+            return base / vehicle
+    return vehicle
+
+
 def load_config(path) -> dict:
-    """Read, validate (with defaults) and check a study config file."""
+    """Read, validate (with defaults) and check a study config file.
+
+    The vehicle file is found by :func:`find_vehicle`; the returned config keeps ``vehicle``
+    as the file wrote it.
+    """
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"{path}: config file not found")
@@ -93,7 +109,13 @@ def load_config(path) -> dict:
     if not isinstance(config, dict):
         raise ConfigError(f"{path}: expected a mapping of study keys")
     validate_schema(config, where=str(path))
-    check_study(config, where=str(path))
+    vehicle = find_vehicle(config["vehicle"], path)
+    if not vehicle.is_file():
+        raise ConfigError(
+            f"{path}: key 'vehicle': {vehicle}: vehicle file not found; looked in the working directory "
+            f"{Path.cwd()} and in {Path(os.path.abspath(path)).parent} and its parents"
+        )
+    check_study(config, where=str(path), vehicle=vehicle)
     return config
 
 
@@ -103,31 +125,6 @@ def _whole_steps(value, dt, key, where):
         raise ConfigError(
             f"{where}: key '{key}' = {value} s must be a whole number of steps of simulation.dt = {dt} s"
         )
-
-
-def _finite(value, key, where):
-    """Refuse NaN and infinities anywhere in the config: NaN passes every schema bound."""
-    if isinstance(value, dict):
-        for name, item in value.items():
-            _finite(item, f"{key}.{name}" if key else str(name), where)
-    elif isinstance(value, list):
-        for i, item in enumerate(value):
-            _finite(item, f"{key}.{i}", where)
-    elif isinstance(value, float) and not math.isfinite(value):
-        raise ConfigError(f"{where}: key '{key}' = {value} must be a finite number")
-
-
-def _integers(value, schema, key, where):
-    """Refuse 64.0 where the schema says integer (JSON Schema takes it as one; Python does not)."""
-    if schema.get("type") == "integer" and isinstance(value, float):
-        raise ConfigError(
-            f"{where}: key '{key}' = {value!r} must be an integer; expected it written without a "
-            f"decimal point, e.g. {int(value) if value.is_integer() else round(value)}"
-        )
-    if isinstance(value, dict):
-        for name, sub in schema.get("properties", {}).items():
-            if name in value:
-                _integers(value[name], sub, f"{key}.{name}" if key else name, where)
 
 
 def _resolution(config, dt, where):
@@ -159,10 +156,12 @@ def _resolution(config, dt, where):
         )
 
 
-def check_study(config: dict, where="config") -> None:
-    """Cross-key rules of a schema-validated config (see the module docstring)."""
-    _finite(config, "", where)
-    _integers(config, _schema(), "", where)
+def check_study(config: dict, where="config", vehicle=None) -> None:
+    """Cross-key rules of a schema-validated config (see the module docstring).
+
+    ``vehicle`` is the vehicle file's path if not ``config["vehicle"]`` (relative to the
+    working directory, where Snakemake runs).
+    """
     dt = config["simulation"]["dt"]
     duration = config["simulation"]["duration"]
     _whole_steps(duration, dt, "simulation.duration", where)
@@ -199,7 +198,7 @@ def check_study(config: dict, where="config") -> None:
     _resolution(config, dt, where)
 
     try:
-        spec = load_vehicle(config["vehicle"])
+        spec = load_vehicle(config["vehicle"] if vehicle is None else vehicle)
     except VehicleFileError as exc:
         raise ConfigError(f"{where}: key 'vehicle': {exc}") from None
     _modes_resolved(spec, dt, where)

@@ -23,8 +23,9 @@ References
 
 from __future__ import annotations
 
+import copy
 import dataclasses
-import math
+import itertools
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -32,6 +33,8 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+
+from . import schemas
 
 __all__ = [
     "PARAMETER_NAMES",
@@ -60,12 +63,9 @@ PARAMETER_DESCRIPTIONS = {
     "m_s": "sprung mass",
     "m_u": "unsprung mass",
 }
-_TOP_LEVEL_KEYS = {"name", "parameters", "ranges", "source", "suspension"}
-_REQUIRED_KEYS = ("name", "parameters")
-_EXPECTED = {
-    "name": "expected a non-empty string naming the vehicle",
-    "parameters": f"expected a mapping of {list(PARAMETER_NAMES)} in SI units",
-}
+# a damper curve's force at zero velocity, relative to its largest force, below which it is 0
+# (the curve is interpolated linearly between nodes that users type in decimal)
+ZERO_FORCE_RTOL = 1e-9
 
 
 class VehicleFileError(ValueError):
@@ -121,6 +121,13 @@ def _plausibility(name, value, where, key):
     return True
 
 
+def _check(instance, where, *at):
+    """Raise a VehicleFileError naming the first schema error (see :func:`qvm.schemas.describe`)."""
+    found = schemas.errors(instance, "vehicle", *at)
+    if found:
+        raise VehicleFileError(schemas.describe(found[0], where))
+
+
 @dataclass(frozen=True)
 class Vehicle:
     """One parameter set of the quarter-vehicle model.
@@ -146,8 +153,8 @@ class Vehicle:
     m_u: float
 
     def __post_init__(self):
-        for name in PARAMETER_NAMES:
-            _check_positive_finite(getattr(self, name), name, where="Vehicle")
+        # the vehicle file's rules for its parameters: each a positive, finite number
+        _check({name: getattr(self, name) for name in PARAMETER_NAMES}, "Vehicle", "properties", "parameters")
 
     def as_array(self) -> np.ndarray:
         """Return the parameters as a float array of shape (5,), ordered as PARAMETER_NAMES."""
@@ -267,19 +274,6 @@ class VehicleSpec:
         return np.array([self.ranges[name] for name in PARAMETER_NAMES], dtype=float)
 
 
-def _check_positive_finite(value, key, where):
-    name = key.split(".")[-1].split("[")[0]
-    unit = f" in {PARAMETER_UNITS[name]}" if name in PARAMETER_UNITS else ""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise VehicleFileError(
-            f"{where}: '{key}' must be a number; expected a positive finite value{unit} instead of {value!r}"
-        )
-    if not math.isfinite(value) or value <= 0:
-        raise VehicleFileError(
-            f"{where}: '{key}' must be positive and finite; expected a value > 0{unit} instead of {value!r}"
-        )
-
-
 LAJQI2012 = VehicleSpec(
     name="Lajqi 2012 terrain vehicle, quarter model",
     parameters=Vehicle(k_s=55227.0, c_d=5230.0, k_t=201441.0, m_s=295.0, m_u=39.0),  # Table 1
@@ -298,10 +292,11 @@ LAJQI2012 = VehicleSpec(
 def vehicle_from_mapping(data, where="vehicle") -> VehicleSpec:
     """Validate a mapping in the vehicle-file layout and return a :class:`VehicleSpec`.
 
-    Rules: the keys are ``name``, ``parameters`` and optionally ``ranges`` and ``source``;
-    ``parameters`` holds exactly the five of :data:`PARAMETER_NAMES`, each positive and finite;
-    ``ranges``, when given, holds exactly the five, each ``[lower, upper]`` with
-    ``0 < lower < upper`` and ``lower <= reference <= upper``.
+    The layout, types, units and bounds are those of ``qvm/schemas/vehicle.schema.yaml``
+    (``name`` and the five :data:`PARAMETER_NAMES` under ``parameters``, each positive and
+    finite, optionally ``source``, ``ranges`` and ``suspension``). Checked here besides, as a
+    schema cannot say it: each range ``[lower, upper]`` strictly increasing and containing its
+    reference, and the damper curve's rules (:func:`_damper_curve`).
 
     A value outside :data:`PLAUSIBLE_RANGES` (a stiffness in kN/m, a mass in grams) is kept
     but warned about with a :class:`PlausibilityWarning` that names the likely unit.
@@ -309,94 +304,55 @@ def vehicle_from_mapping(data, where="vehicle") -> VehicleSpec:
     Parameters
     ----------
     data : mapping
+        Not modified: the schema's defaults are filled into a copy.
     where : str
         Names the origin (a file path) in error messages.
     """
-    if not isinstance(data, dict):
-        raise VehicleFileError(f"{where}: expected a mapping with keys {sorted(_TOP_LEVEL_KEYS)}")
-    unknown = set(data) - _TOP_LEVEL_KEYS
-    if unknown:
-        raise VehicleFileError(
-            f"{where}: unknown key(s) {sorted(unknown)}; valid keys are {sorted(_TOP_LEVEL_KEYS)}"
-        )
-    for key in _REQUIRED_KEYS:
-        if key not in data:
-            raise VehicleFileError(f"{where}: missing key '{key}'; {_EXPECTED[key]}")
-    if not isinstance(data["name"], str) or not data["name"].strip():
-        raise VehicleFileError(f"{where}: 'name' must be a non-empty string")
-    params = _five(data["parameters"], "parameters", where)
-    for name, value in params.items():
-        _check_positive_finite(value, f"parameters.{name}", where)
-    vehicle = Vehicle(**{name: float(params[name]) for name in PARAMETER_NAMES})
+    data = copy.deepcopy(data)
+    _check(data, where)
+    vehicle = Vehicle(**{name: float(data["parameters"][name]) for name in PARAMETER_NAMES})
     # before the range checks: a range that misses a reference given in the wrong unit is
     # easier to read after the warning that says so
-    warned = set()
+    warned = set()  # one warning per parameter: its reference, else the first implausible limit
     for name in PARAMETER_NAMES:
         if _plausibility(name, getattr(vehicle, name), where, f"parameters.{name}"):
             warned.add(name)
-
-    ranges = {}
-    if data.get("ranges") is not None:
-        raw = _five(data["ranges"], "ranges", where)
-        for name in PARAMETER_NAMES:
-            key = f"ranges.{name}"
-            pair = raw[name]
-            if not isinstance(pair, (list, tuple)) or len(pair) != 2:
-                raise VehicleFileError(f"{where}: '{key}' must be a pair [lower, upper]; got {pair!r}")
-            lower, upper = pair
-            _check_positive_finite(lower, f"{key}[0]", where)
-            _check_positive_finite(upper, f"{key}[1]", where)
-            if not lower < upper:
-                raise VehicleFileError(
-                    f"{where}: '{key}' must be strictly increasing; got [{lower}, {upper}]"
-                )
-            reference = getattr(vehicle, name)
-            if not lower <= reference <= upper:
-                raise VehicleFileError(
-                    f"{where}: '{key}' = [{lower}, {upper}] must contain the reference "
-                    f"parameters.{name} = {reference}"
-                )
-            ranges[name] = (float(lower), float(upper))
-            if name not in warned:
-                for i, limit in enumerate(pair):
-                    if _plausibility(name, float(limit), where, f"{key}[{i}]"):
-                        break
-    source = data.get("source", "")
-    if not isinstance(source, str):
-        raise VehicleFileError(f"{where}: 'source' must be a string")
-    suspension = _suspension(data.get("suspension"), vehicle, where)
+    ranges = _ranges(data["ranges"], vehicle, where)
+    for name, pair in ranges.items():
+        for i, limit in enumerate(pair):
+            if name not in warned and _plausibility(name, limit, where, f"ranges.{name}[{i}]"):
+                warned.add(name)
     return VehicleSpec(
-        name=data["name"], parameters=vehicle, ranges=ranges, source=source, suspension=suspension
+        name=data["name"],
+        parameters=vehicle,
+        ranges=ranges,
+        source=data["source"],
+        suspension=_suspension(data["suspension"], vehicle, where),
     )
 
 
-def _number(value, key, where, *, positive=False, nonnegative=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise VehicleFileError(f"{where}: '{key}' must be a number; got {value!r}")
-    if not math.isfinite(value):
-        raise VehicleFileError(f"{where}: '{key}' must be finite; got {value!r}")
-    if positive and value <= 0:
-        raise VehicleFileError(f"{where}: '{key}' must be > 0; got {value!r}")
-    if nonnegative and value < 0:
-        raise VehicleFileError(f"{where}: '{key}' must be >= 0; got {value!r}")
-    return float(value)
-
-
-def _keys(mapping, key, allowed, where, required=()):
-    if not isinstance(mapping, dict):
-        raise VehicleFileError(f"{where}: '{key}' must be a mapping with keys {sorted(allowed)}")
-    unknown = set(mapping) - set(allowed)
-    if unknown:
-        raise VehicleFileError(
-            f"{where}: unknown key(s) {sorted(unknown)} in '{key}'; valid keys are {sorted(allowed)}"
-        )
-    missing = [k for k in required if k not in mapping]
-    if missing:
-        raise VehicleFileError(f"{where}: '{key}' is missing {missing}")
+def _ranges(raw, vehicle: Vehicle, where) -> dict[str, tuple[float, float]]:
+    """Each schema-valid range strictly increasing and containing its reference."""
+    if raw is None:
+        return {}
+    for name in PARAMETER_NAMES:
+        lower, upper = raw[name]
+        reference = getattr(vehicle, name)
+        if not lower < upper:
+            raise VehicleFileError(
+                f"{where}: 'ranges.{name}' must be strictly increasing; expected lower < upper "
+                f"instead of [{lower}, {upper}]"
+            )
+        if not lower <= reference <= upper:
+            raise VehicleFileError(
+                f"{where}: 'ranges.{name}' = [{lower}, {upper}] must contain the reference "
+                f"parameters.{name} = {reference:g}; expected lower <= {reference:g} <= upper"
+            )
+    return {name: (float(raw[name][0]), float(raw[name][1])) for name in PARAMETER_NAMES}
 
 
 def _suspension(data, vehicle: Vehicle, where) -> Suspension:
-    """Validate the optional ``suspension`` key of a vehicle file.
+    """The schema-valid ``suspension`` key of a vehicle file as a :class:`Suspension`.
 
     Layout::
 
@@ -408,77 +364,53 @@ def _suspension(data, vehicle: Vehicle, where) -> Suspension:
     """
     if data is None:
         return Suspension()
-    _keys(data, "suspension", ("damper", "bump_stop", "rebound_stop"), where)
-    damper = None
-    if data.get("damper") is not None:
-        d = data["damper"]
-        if isinstance(d, dict) and ("velocity" in d or "force" in d):
-            _keys(d, "suspension.damper", ("velocity", "force"), where, required=("velocity", "force"))
-            v, f = d["velocity"], d["force"]
-            if not isinstance(v, list) or not isinstance(f, list) or len(v) != len(f) or len(v) < 2:
-                raise VehicleFileError(
-                    f"{where}: 'suspension.damper' velocity and force must be lists of one length >= 2"
-                )
-            v = [_number(x, f"suspension.damper.velocity[{i}]", where) for i, x in enumerate(v)]
-            f = [_number(x, f"suspension.damper.force[{i}]", where) for i, x in enumerate(f)]
-            if any(b <= a for a, b in zip(v, v[1:], strict=False)):
-                raise VehicleFileError(
-                    f"{where}: 'suspension.damper.velocity' must be strictly increasing; got {v}"
-                )
-            if not (v[0] < 0 < v[-1]):
-                raise VehicleFileError(
-                    f"{where}: 'suspension.damper.velocity' must span rebound (< 0) and compression (> 0); got {v}"
-                )
-            f0 = float(np.interp(0.0, v, f))
-            if abs(f0) > 1e-9 * max(abs(x) for x in f):
-                raise VehicleFileError(
-                    f"{where}: 'suspension.damper' force at zero velocity must be 0; got {f0:g} N"
-                )
-            bad = [i for i, (a, b) in enumerate(zip(v, f, strict=True)) if a * b < 0]
-            if bad:
-                raise VehicleFileError(
-                    f"{where}: 'suspension.damper.force[{bad[0]}]' = {f[bad[0]]} N has the sign opposite to its "
-                    f"velocity {v[bad[0]]} m/s; a damper only dissipates (F v >= 0)"
-                )
-            damper = Damper(tuple(v), tuple(f), reference=vehicle.c_d)
-        else:
-            _keys(
-                d, "suspension.damper", ("compression", "rebound"), where, required=("compression", "rebound")
-            )
-            damper = Damper.asymmetric(
-                _number(d["compression"], "suspension.damper.compression", where, positive=True),
-                _number(d["rebound"], "suspension.damper.rebound", where, positive=True),
-                reference=vehicle.c_d,
-            )
-    stops = {}
-    for name in ("bump_stop", "rebound_stop"):
-        if data.get(name) is None:
-            stops[name] = None
-            continue
-        key = f"suspension.{name}"
-        _keys(data[name], key, ("gap", "stiffness", "cubic"), where, required=("gap", "stiffness"))
-        stops[name] = Stop(
-            gap=_number(data[name]["gap"], f"{key}.gap", where, nonnegative=True),
-            stiffness=_number(data[name]["stiffness"], f"{key}.stiffness", where, positive=True),
-            cubic=_number(data[name].get("cubic", 0.0), f"{key}.cubic", where, nonnegative=True),
+    damper = data["damper"]
+    if damper is not None and "compression" in damper:
+        damper = Damper.asymmetric(
+            float(damper["compression"]), float(damper["rebound"]), reference=vehicle.c_d
         )
+    elif damper is not None:
+        damper = Damper(*_damper_curve(damper["velocity"], damper["force"], where), reference=vehicle.c_d)
+    stops = {
+        name: None if data[name] is None else Stop(**{key: float(v) for key, v in data[name].items()})
+        for name in ("bump_stop", "rebound_stop")
+    }
     return Suspension(damper=damper, **stops)
 
 
-def _five(mapping, key, where):
-    if not isinstance(mapping, dict):
+def _damper_curve(velocity, force, where) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """The rules of a damper curve that a schema cannot say: one force per velocity, velocities
+    strictly increasing from rebound to compression, no force at rest, and F v >= 0."""
+    key = "suspension.damper"
+    if len(force) != len(velocity):
         raise VehicleFileError(
-            f"{where}: '{key}' must be a mapping of {list(PARAMETER_NAMES)}; got {type(mapping).__name__}"
+            f"{where}: '{key}' velocity and force must be lists of one length; expected "
+            f"{len(velocity)} forces instead of {len(force)}"
         )
-    unknown = set(mapping) - set(PARAMETER_NAMES)
-    if unknown:
+    v, f = tuple(map(float, velocity)), tuple(map(float, force))
+    if any(b <= a for a, b in itertools.pairwise(v)):
         raise VehicleFileError(
-            f"{where}: unknown key(s) {sorted(unknown)} in '{key}'; valid keys are {list(PARAMETER_NAMES)}"
+            f"{where}: '{key}.velocity' must be strictly increasing; expected each node above the one "
+            f"before instead of {list(v)}"
         )
-    missing = [name for name in PARAMETER_NAMES if name not in mapping]
-    if missing:
-        raise VehicleFileError(f"{where}: '{key}' is missing {missing}")
-    return mapping
+    if not v[0] < 0 < v[-1]:
+        raise VehicleFileError(
+            f"{where}: '{key}.velocity' must span rebound (< 0) and compression (> 0); expected the first "
+            f"node < 0 and the last > 0 instead of {list(v)}"
+        )
+    at_rest = float(np.interp(0.0, v, f))
+    if abs(at_rest) > ZERO_FORCE_RTOL * max(map(abs, f)):
+        raise VehicleFileError(
+            f"{where}: '{key}' force at zero velocity must be 0; expected 0 N instead of {at_rest:g} N"
+        )
+    bad = [i for i, (a, b) in enumerate(zip(v, f, strict=True)) if a * b < 0]
+    if bad:
+        i = bad[0]
+        raise VehicleFileError(
+            f"{where}: '{key}.force[{i}]' = {f[i]:g} N has the sign opposite to its velocity {v[i]:g} m/s; "
+            "a damper only dissipates (F v >= 0)"
+        )
+    return v, f
 
 
 class YamlLoader(yaml.SafeLoader):
@@ -498,7 +430,7 @@ def read_yaml(text):
 
 
 def load_vehicle(path) -> VehicleSpec:
-    """Read and validate a vehicle file (YAML, layout of DESIGN.md section 2).
+    """Read and validate a vehicle file (YAML, layout of docs/design.md, section 2).
 
     Raises
     ------

@@ -43,7 +43,7 @@ CONFIG_ERRORS = {
     "dt_zero": ["key 'simulation.dt'", "less than or equal to the minimum of 0", "[s]"],
     "dt_negative": ["key 'simulation.dt'", "-0.001 is less than or equal to the minimum of 0"],
     "dt_nan": ["key 'simulation.dt' = nan", "must be a finite number"],
-    "duration_inf": ["key 'simulation.duration'", "inf is greater than the maximum of 3600"],
+    "duration_inf": ["key 'simulation.duration' = inf", "must be a finite number", "[s]"],
     "speed_zero": ["key 'speeds_kmh.0'", "0 is less than or equal to the minimum of 0"],
     "speed_negative": ["key 'oat.speed_kmh'", "-10 is less than or equal to the minimum of 0", "[km/h]"],
     "speed_nan": ["key 'speeds_kmh.1' = nan", "must be a finite number"],
@@ -121,13 +121,13 @@ CONFIG_ERRORS = {
 VEHICLE_ERRORS = {
     "negative_mass": [
         "'parameters.m_s'",
-        "must be positive and finite",
+        "must be > 0",
         "expected a value > 0 in kg",
         "-295",
     ],
     "zero_stiffness": ["'parameters.k_t'", "expected a value > 0 in N/m instead of 0"],
-    "nan_damping": ["'parameters.c_d'", "positive and finite", "N*s/m", "nan"],
-    "inf_stiffness": ["'parameters.k_s'", "positive and finite", "inf"],
+    "nan_damping": ["'parameters.c_d'", "must be finite", "N*s/m", "nan"],
+    "inf_stiffness": ["'parameters.k_s'", "must be finite", "in N/m", "inf"],
     "string_value": ["'parameters.k_t'", "must be a number", "in N/m", "'stiff'"],
     "unit_in_value": ["'parameters.k_s'", "must be a number", "in N/m", "'55 kN/m'"],
     "boolean_value": ["'parameters.m_u'", "must be a number", "in kg", "True"],
@@ -141,9 +141,9 @@ VEHICLE_ERRORS = {
         "'ranges.k_s' = [60000, 120000]",
         "must contain the reference parameters.k_s",
     ],
-    "range_not_a_pair": ["'ranges.m_s'", "must be a pair [lower, upper]", "[200, 300, 350]"],
+    "range_not_a_pair": ["'ranges.m_s'", "must hold exactly 2 items", "pair [lower, upper]", "[200, 300, 350]"],
     "negative_range_limit": ["'ranges.m_u[0]'", "expected a value > 0 in kg", "-30"],
-    "nan_range_limit": ["'ranges.c_d[1]'", "positive and finite", "nan"],
+    "nan_range_limit": ["'ranges.c_d[1]'", "must be finite", "nan"],
     "mixed_units": ["'ranges.k_s' = [35000, 120000]", "must contain the reference parameters.k_s = 55.227"],
     "damper_wrong_sign": ["'suspension.damper.force[0]'", "a damper only dissipates (F v >= 0)"],
     "stop_negative_gap": ["'suspension.bump_stop.gap'", "must be >= 0", "-0.01"],
@@ -189,11 +189,12 @@ IMPLAUSIBLE = {
 
 # configs that also go through Snakemake: refused at parse time, before any job
 SNAKEMAKE_CASES = {
-    # caught by qvm.config.check_study, called from workflow/rules/common.smk
+    # caught by qvm.config.validate_schema, called from workflow/rules/common.smk (the only
+    # validation of the config: the schema's type checker refuses NaN)
     "dt_nan": ["'simulation.dt' = nan", "must be a finite number"],
-    "vehicle_file_bad": ["key 'vehicle'", "negative_mass.yaml", "'parameters.m_s'"],
-    # caught by qvm.config.validate_schema against the schema (before snakemake.utils.validate)
     "speed_zero": ["key 'speeds_kmh.0'", "less than or equal to the minimum of 0"],
+    # caught by qvm.config.check_study, called next
+    "vehicle_file_bad": ["key 'vehicle'", "negative_mass.yaml", "'parameters.m_s'"],
 }
 
 

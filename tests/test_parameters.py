@@ -61,8 +61,8 @@ def test_ranges_are_optional(vehicle_file):
 
 # (replacements in the valid file, parts the message must contain besides the file path)
 BAD_FILES = {
-    "negative mass": ([("m_s: 295", "m_s: -295")], ["'parameters.m_s'", "positive"]),
-    "zero stiffness": ([("k_t: 201441", "k_t: 0")], ["'parameters.k_t'", "positive"]),
+    "negative mass": ([("m_s: 295", "m_s: -295")], ["'parameters.m_s'", "must be > 0", "-295"]),
+    "zero stiffness": ([("k_t: 201441", "k_t: 0")], ["'parameters.k_t'", "must be > 0"]),
     "nan value": ([("c_d: 5230", "c_d: .nan")], ["'parameters.c_d'", "finite"]),
     "infinite value": ([("k_s: 55227", "k_s: .inf")], ["'parameters.k_s'", "finite"]),
     "string value": ([("k_t: 201441", "k_t: stiff")], ["'parameters.k_t'", "must be a number", "stiff"]),
@@ -73,7 +73,7 @@ BAD_FILES = {
     ),
     "reversed range": ([("c_d: [1000, 8000]", "c_d: [8000, 1000]")], ["'ranges.c_d'", "strictly increasing"]),
     "range not a pair": ([("m_s: [200, 350]", "m_s: [200, 300, 350]")], ["'ranges.m_s'", "pair"]),
-    "negative range limit": ([("m_u: [30, 59]", "m_u: [-30, 59]")], ["'ranges.m_u[0]'", "positive"]),
+    "negative range limit": ([("m_u: [30, 59]", "m_u: [-30, 59]")], ["'ranges.m_u[0]'", "must be > 0"]),
     "unknown top-level key": (
         [("source: tests", "source: tests\nwheelbase: 2.5")],
         ["wheelbase", "unknown key"],

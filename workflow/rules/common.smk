@@ -2,21 +2,21 @@
 # results/<study>/benchmarks/<rule>.tsv (snakemake benchmark:); parts under results/<study>/parts/.
 from pathlib import Path
 
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 import qvm.config
 import qvm.parameters
-import qvm.sensitivity
+import qvm.resources
 import qvm.study
 
 min_version("9.0")
 
 
 CONFIG_FILES = ", ".join(map(str, workflow.configfiles)) or "config"
-# the same schema twice: qvm's check names the config file and key in its message, then
-# snakemake's validate as the workflow template does; defaults are filled by the first
+# validated once, against qvm/schemas/config.schema.yaml (package data), filling its defaults:
+# qvm's validator rather than snakemake.utils.validate, as its message names the config file
+# and the key and it refuses NaN; then the cross-key rules and the vehicle file
 qvm.config.validate_schema(config, where=CONFIG_FILES)
-validate(config, "../schemas/config.schema.yaml")
 qvm.config.check_study(config, where=CONFIG_FILES)
 
 STUDY = config["study"]
@@ -33,7 +33,7 @@ def each_tire(pattern):
     return [pattern.replace("{tire}", tire) for tire in TIRES]
 
 
-N_CHUNKS = qvm.study.chunk_count(config["sobol"])
+N_CHUNKS = qvm.resources.chunk_count(config["sobol"])
 CHUNKS = [f"{i:04d}" for i in range(N_CHUNKS)]
 DPI = config["figures"]["dpi"]
 SCRIPTS = "../scripts"
@@ -102,56 +102,13 @@ def all_outputs():
     ]
 
 
-# Cluster resources of sobol_chunk (workflow/profiles/slurm; README "Scaling out"). A chunk job
-# holds its interpreter and libraries (~270 MB) plus the decimated time series of one batch of
-# its samples (qvm.study.series_batch_runs, ~96 MB of them whatever the chunk size), ~210 bytes
-# per (sample, stored time point) at the peak while they are converted and written (float64
-# states, float32 copies, Arrow buffers); its run time is tyre models * chunk_size * steps run-steps
-# of the numba kernel (19 ns each on 2 threads for the linear tyre, 51 ns with lift-off, 145 ns
-# for a nonlinear suspension's events method, on this shared machine) plus start-up and, on a
-# fresh checkout, the JIT compilation (~1 min). Calibrated on the true peak RSS and wall time of
-# sobol_chunk jobs (benchmarks/slurm/calibrate_chunk_memory.py) and asked for with margin (1.5x
-# the memory, 10x the slowest kernel's time + 2 min, at least 10 min), doubled on a retry.
-import math
-
-SOBOL_CHUNK_BASE_MB = 270  # interpreter, numpy/numba/pandas/pyarrow, samples, metrics
-SOBOL_CHUNK_MB_PER_SAMPLE = 0.001  # per-run arrays of the solver and the metrics
-SOBOL_CHUNK_MB_PER_POINT = 210e-6  # per (sample, stored time point)
-# [s] per run and time step on 2 threads, any integration path
-SOBOL_CHUNK_SECONDS_PER_STEP = 3e-7
-
-
-def sobol_chunk_resources(config, attempt=1):
-    """mem_mb [MB] and runtime [min] of one sobol_chunk job of this study."""
-    sobol = config["sobol"]
-    samples = qvm.sensitivity.n_sobol_samples(
-        sobol["n_base"], len(qvm.parameters.PARAMETER_NAMES), sobol["second_order"]
-    )
-    chunk = min(
-        sobol["chunk_size"], samples
-    )  # the largest chunk holds at most every sample
-    steps = round(config["simulation"]["duration"] / config["simulation"]["dt"])
-    decimate = qvm.config.decimation(config)
-    # the job simulates and writes its series a batch of runs at a time (qvm.study)
-    per_run = qvm.study.stored_points(config["simulation"], decimate)
-    points = (
-        min(chunk, qvm.study.series_batch_runs(per_run)) * per_run if per_run else 0
-    )
-    peak_mb = (
-        SOBOL_CHUNK_BASE_MB
-        + SOBOL_CHUNK_MB_PER_SAMPLE * chunk
-        + SOBOL_CHUNK_MB_PER_POINT * points
-    )
-    seconds = len(config["tire_models"]) * chunk * steps * SOBOL_CHUNK_SECONDS_PER_STEP
-    return {
-        "mem_mb": 256 * math.ceil(1.5 * peak_mb / 256) * attempt,
-        "runtime": max(10, math.ceil(2 + 10 * seconds / 60)) * attempt,
-    }
+# Cluster resources of sobol_chunk (workflow/profiles/slurm; README "Scaling out"): the
+# memory and run time model of a chunk job and its calibration are in qvm.resources.
 
 
 def sobol_chunk_mem_mb(wildcards, attempt):
-    return sobol_chunk_resources(config, attempt)["mem_mb"]
+    return qvm.resources.sobol_chunk_resources(config, attempt)["mem_mb"]
 
 
 def sobol_chunk_runtime(wildcards, attempt):
-    return sobol_chunk_resources(config, attempt)["runtime"]
+    return qvm.resources.sobol_chunk_resources(config, attempt)["runtime"]

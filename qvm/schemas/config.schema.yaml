@@ -1,6 +1,12 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: qvm study configuration
-description: One study of a quarter-vehicle model; every quantity in SI units unless the key says otherwise.
+description: >-
+  One study of a quarter-vehicle model (docs/design.md, section 2); every quantity in SI units
+  unless the key says otherwise, its unit in square brackets in its description. study and
+  vehicle are required (no default); every other key has one. Checked in qvm.config besides this
+  schema: sobol.n_base a power of two, durations whole numbers of steps and long enough for the
+  road, dt fine enough for the bumps, the sine and the vehicle's modes, the time-series rate
+  dividing 1/dt, and the vehicle file against its own schema (vehicle.schema.yaml).
 type: object
 additionalProperties: false
 required: [study, vehicle]
@@ -8,10 +14,15 @@ properties:
   study:
     type: string
     pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"
-    description: Study name; results go to results/<study>/.
+    maxLength: 100
+    description: Study name, letters, digits and _ . - (no path); results go to results/<study>/; required.
   vehicle:
     type: string
-    description: Path of the vehicle file (YAML with name, parameters, ranges), relative to the working directory.
+    minLength: 1
+    description: >-
+      Path of the vehicle file (YAML, vehicle.schema.yaml), relative to the project root where
+      Snakemake runs; qvm check looks for a relative path in the working directory, then in the
+      config file's folder and its parents; required.
   road:
     type: object
     additionalProperties: false
@@ -21,6 +32,7 @@ properties:
       length:
         type: number
         exclusiveMinimum: 0
+        maximum: 100000
         default: 27.78
         description: Road length [m]; the simulation must last long enough to cover it at the slowest speed.
       bumps:
@@ -35,15 +47,15 @@ properties:
           additionalProperties: false
           required: [start, length, height]
           properties:
-            start: {type: number, minimum: 0, description: "Distance of the bump's start from the road origin [m]"}
-            length: {type: number, exclusiveMinimum: 0, description: "Bump length along the road [m]"}
+            start: {type: number, minimum: 0, maximum: 100000, description: "Distance of the bump's start from the road origin [m]"}
+            length: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "Bump length along the road [m]"}
             height: {type: number, minimum: -1, maximum: 1, description: "Bump height, negative for a pothole [m]"}
   speeds_kmh:
     type: array
     minItems: 1
     uniqueItems: true
     default: [10, 20, 40]
-    items: {type: number, exclusiveMinimum: 0, maximum: 300}
+    items: {type: number, exclusiveMinimum: 0, maximum: 300, description: "Vehicle speed [km/h]"}
     description: Vehicle speeds of the speeds and Sobol stages [km/h].
   tire_models:
     type: array
@@ -56,6 +68,7 @@ properties:
     type: object
     additionalProperties: false
     default: {}
+    description: The full-rate time grid of every run over the road.
     properties:
       dt:
         type: number
@@ -82,12 +95,14 @@ properties:
     type: object
     additionalProperties: false
     default: {}
+    description: The one-at-a-time study of the paper (Figs 12-14), each parameter over its range.
     properties:
       speed_kmh: {type: number, exclusiveMinimum: 0, maximum: 300, default: 10, description: "Speed of the one-at-a-time runs [km/h]"}
   sobol:
     type: object
     additionalProperties: false
     default: {}
+    description: The global Sobol sensitivity study (Saltelli's scheme, SALib's estimators).
     properties:
       n_base:
         type: integer
@@ -96,9 +111,9 @@ properties:
         default: 1024
         description: Base samples N of Saltelli's scheme, a power of two [-]; runs per speed are N (2D + 2) with second order.
       second_order: {type: boolean, default: true, description: "Compute second-order indices S2"}
-      seed: {type: integer, minimum: 0, default: 20120901, description: "Seed of the scrambled Sobol' sequence"}
+      seed: {type: integer, minimum: 0, maximum: 4294967295, default: 20120901, description: "Seed of the scrambled Sobol' sequence"}
       bootstrap: {type: integer, minimum: 10, maximum: 100000, default: 500, description: "Bootstrap resamples of the confidence intervals [-]"}
-      bootstrap_seed: {type: integer, minimum: 1, default: 8608, description: "Seed of the bootstrap (not 0, which SALib takes as unseeded)"}
+      bootstrap_seed: {type: integer, minimum: 1, maximum: 4294967295, default: 8608, description: "Seed of the bootstrap (not 0, which SALib takes as unseeded)"}
       confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "Confidence level of the intervals [-]"}
       chunk_size: {type: integer, minimum: 1, maximum: 10000000, default: 65536, description: "Samples per simulation job [-]; sets the number of jobs (a job holds one batch of time series at a time, so its memory does not grow with it)"}
       timeseries_rate_hz:
@@ -118,5 +133,6 @@ properties:
     type: object
     additionalProperties: false
     default: {}
+    description: The PNG figures.
     properties:
       dpi: {type: integer, minimum: 50, maximum: 600, default: 120, description: "Resolution of the PNG figures [dots per inch]"}

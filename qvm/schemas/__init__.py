@@ -1,0 +1,180 @@
+"""JSON Schemas of qvm's input files, shipped as package data, and the validator that reads them.
+
+``config.schema.yaml``
+    The study config (``config/config.yaml``): every key with its type, unit, bounds and default.
+``vehicle.schema.yaml``
+    The vehicle file (``config/vehicles/*.yaml``): name, source, parameters, ranges, suspension.
+
+The files are read with :mod:`importlib.resources`, so an installed qvm (``pip install .``, not
+only an editable checkout) validates outside the repository.
+
+:mod:`jsonschema` does the validation. Two extensions, both documented jsonschema interfaces:
+defaults are filled in while validating (``validators.extend`` of ``properties``, the recipe of
+the jsonschema FAQ), and the type checker is stricter than JSON's: a ``number`` is finite (a
+YAML ``.nan`` passes every bound, as ``nan <= 0`` and ``nan > 3600`` are both false) and an
+``integer`` is written without a decimal point (JSON takes ``64.0`` as an integer; Python code
+downstream does not). What a schema cannot say (a range that contains its reference, a duration
+that is a whole number of steps) is checked by the module that reads the file.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import math
+import numbers
+import re
+from importlib import resources
+
+import jsonschema
+import yaml
+
+__all__ = ["SCHEMA_NAMES", "load", "errors", "default", "describe"]
+
+SCHEMA_NAMES = ("config", "vehicle")
+
+
+def _finite_number(checker, instance):
+    if isinstance(instance, bool) or not isinstance(instance, numbers.Real):
+        return False
+    return math.isfinite(instance)
+
+
+def _integer(checker, instance):
+    return isinstance(instance, numbers.Integral) and not isinstance(instance, bool)
+
+
+def _fill_defaults(validate_properties):
+    def properties(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for name, sub in properties.items():
+                if "default" in sub:
+                    instance.setdefault(name, copy.deepcopy(sub["default"]))
+        yield from validate_properties(validator, properties, instance, schema)
+
+    return properties
+
+
+_Base = jsonschema.Draft202012Validator
+_Validator = jsonschema.validators.extend(
+    _Base,
+    {"properties": _fill_defaults(_Base.VALIDATORS["properties"])},
+    type_checker=_Base.TYPE_CHECKER.redefine_many({"number": _finite_number, "integer": _integer}),
+)
+
+
+@functools.cache
+def load(name: str) -> dict:
+    """The schema ``name`` (one of :data:`SCHEMA_NAMES`) as a mapping; do not modify it."""
+    if name not in SCHEMA_NAMES:
+        raise KeyError(f"unknown schema {name!r}; valid: {list(SCHEMA_NAMES)}")
+    return yaml.safe_load(resources.files(__name__).joinpath(f"{name}.schema.yaml").read_text())
+
+
+def errors(instance, name: str, *at: str) -> list[jsonschema.ValidationError]:
+    """Validate ``instance`` against schema ``name``, filling defaults in place.
+
+    Parameters
+    ----------
+    instance : object
+        The parsed file (or a part of it, see ``at``).
+    name : str
+        One of :data:`SCHEMA_NAMES`.
+    *at : str
+        Keys of a sub-schema to validate against instead of the whole one, e.g.
+        ``("properties", "parameters")``; its ``$ref`` still resolve against the whole schema.
+
+    Returns
+    -------
+    list of jsonschema.ValidationError
+        Every error, the shallowest first and, at one key, a wrong type before a broken bound.
+    """
+    validator = _Validator(load(name))
+    if at:
+        validator = validator.evolve(schema=functools.reduce(dict.__getitem__, at, load(name)))
+    found = validator.iter_errors(instance)
+    return sorted(found, key=_order)
+
+
+def _order(error):
+    path = [(0, key) if isinstance(key, int) else (1, str(key)) for key in error.absolute_path]
+    return len(path), path, error.validator != "type"
+
+
+def default(name: str, *keys: str):
+    """The default the schema ``name`` gives the key at ``keys``, e.g. ``default("config", "simulation", "dt")``."""
+    schema = load(name)
+    for key in keys:
+        schema = schema["properties"][key]
+    return copy.deepcopy(schema["default"])
+
+
+# the rule a failed keyword states, from the error (jsonschema's own wording for the rest)
+_TYPE_WORDS = {"number": "a number", "integer": "an integer", "string": "a string", "object": "a mapping"}
+_TYPE_WORDS |= {"array": "a list", "boolean": "true or false", "null": "null"}
+_BOUNDS = {"exclusiveMinimum": ">", "minimum": ">=", "exclusiveMaximum": "<", "maximum": "<="}
+
+
+def _types(schema) -> list[str]:
+    kinds = schema.get("type", "object" if "properties" in schema else [])
+    return [kinds] if isinstance(kinds, str) else [kind for kind in kinds if kind != "null"]
+
+
+def _rule(error) -> str:
+    value, keyword, limit = error.instance, error.validator, error.validator_value
+    if keyword == "type":
+        if isinstance(value, float) and not math.isfinite(value):
+            return "must be finite"
+        return "must be " + " or ".join(_TYPE_WORDS[kind] for kind in _types(error.schema))
+    if keyword in _BOUNDS:
+        return f"must be {_BOUNDS[keyword]} {limit:g}"
+    if keyword in ("minItems", "maxItems"):
+        same = error.schema.get("minItems") == error.schema.get("maxItems")
+        count = "exactly" if same else "at least" if keyword == "minItems" else "at most"
+        return f"must hold {count} {limit} items"
+    if keyword in ("minLength", "pattern"):
+        return "must not be empty or blank"
+    return f"breaks the rule {keyword}: {error.message}"
+
+
+def _expected(schema) -> str:
+    kinds = _types(schema)
+    units = re.findall(r"\[([^\]]+)\]", schema.get("description", ""))
+    unit = f" in {units[-1]}" if units else ""
+    if kinds and kinds[0] in ("number", "integer"):
+        bound = "".join(f" {op} {schema[key]:g}" for key, op in _BOUNDS.items() if key in schema)
+        return f"a value{bound}{unit}"
+    if kinds and kinds[0] == "object":
+        return f"a mapping with keys {list(schema.get('properties', {}))}"
+    if kinds and kinds[0] == "string":
+        return "a non-empty string" if schema.get("minLength") else "a string"
+    if kinds and kinds[0] == "array":
+        size = schema.get("minItems") if schema.get("minItems") == schema.get("maxItems") else None
+        return f"a list of {size} values" if size else "a list"
+    return "a value the schema allows"
+
+
+def describe(error, where: str) -> str:
+    """One line for a schema error of a file: the file, the key, the rule, what was expected and what came.
+
+    Keys are written as in the file: ``ranges.c_d[1]`` is the second item of ``ranges: {c_d: [...]}``.
+    The key's description from the schema follows in parentheses.
+    """
+    key = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in error.absolute_path).lstrip(".")
+    schema, value = error.schema, error.instance
+    about = f" ({schema['description'].strip()})" if key and "description" in schema else ""
+    if error.validator == "required":
+        missing = [name for name in error.validator_value if name not in value]
+        if not key:
+            wanted = schema["properties"][missing[0]]
+            return (
+                f"{where}: missing key '{missing[0]}'; expected {_expected(wanted)} ({wanted['description']})"
+            )
+        return f"{where}: '{key}' is missing {missing}; expected {_expected(schema)}{about}"
+    if error.validator == "additionalProperties":
+        allowed = list(schema.get("properties", {}))
+        unknown = [name for name in value if name not in allowed]
+        inside = f" in '{key}'" if key else ""
+        return f"{where}: unknown key(s) {unknown}{inside}; valid keys are {allowed}"
+    subject = f"'{key}'" if key else "the file"
+    return f"{where}: {subject} {_rule(error)}; expected {_expected(schema)} instead of {value!r}{about}"
