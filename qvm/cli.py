@@ -79,6 +79,69 @@ def _print_metrics(name, rows):
         print(f"{label:>14}" + "".join(f"{values[m]:>22.6g}" for m in METRIC_UNITS))
 
 
+# --- qvm runs [compare A B | verify RUN]: the registry of runs (qvm.runs) ---------------------
+
+
+def _runs_list_command(args) -> int:
+    from . import runs
+
+    registry = runs.build_registry(args.results)
+    print(runs.format_registry(registry))
+    if not args.no_write and not registry.empty:  # no runs, no registry (and no results/ made)
+        path = runs.write_registry(args.results, registry)
+        print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _runs_compare_command(args) -> int:
+    from . import runs
+
+    comparison = runs.compare_runs(args.a, args.b, args.results)
+    print(runs.format_comparison(comparison), end="")
+    if args.figure:
+        runs.comparison_figure(comparison, args.figure, dpi=args.dpi)
+        print(f"wrote {args.figure}", file=sys.stderr)
+    return 0
+
+
+def _runs_verify_command(args) -> int:
+    from . import runs
+
+    result = runs.verify_run(args.run, args.results)
+    print(result)
+    return 0 if result.ok else 1
+
+
+def _add_runs_parser(subparsers) -> None:
+    """Register ``qvm runs`` (list), ``qvm runs compare A B`` and ``qvm runs verify RUN``."""
+
+    def results_option(parser, default):
+        parser.add_argument(
+            "--results",
+            default=default,
+            help="the results folder holding <study>/run.json (default: results)",
+        )
+
+    runs = subparsers.add_parser(
+        "runs", help="list tracked runs and write results/runs.parquet; compare or verify runs"
+    )
+    results_option(runs, "results")
+    runs.add_argument("--no-write", action="store_true", help="do not write results/runs.parquet")
+    runs.set_defaults(func=_runs_list_command)
+    sub = runs.add_subparsers(dest="runs_command")
+    compare = sub.add_parser("compare", help="what differs between two runs (study names or run ids)")
+    compare.add_argument("a", help="run A: a study name (its current run), a run id or a unique prefix")
+    compare.add_argument("b", help="run B")
+    compare.add_argument("--figure", help="also write a PNG of both runs' ST indices per metric and speed")
+    compare.add_argument("--dpi", type=int, default=120, help="resolution of the figure (default 120)")
+    results_option(compare, argparse.SUPPRESS)
+    compare.set_defaults(func=_runs_compare_command)
+    verify = sub.add_parser("verify", help="check a run's files against the sha256 in its manifest")
+    verify.add_argument("run", help="a study name (its current run), a run id or a unique prefix")
+    results_option(verify, argparse.SUPPRESS)
+    verify.set_defaults(func=_runs_verify_command)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="qvm", description="Quarter-vehicle suspension simulation.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -119,9 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="tyre contact: linear (the paper; pulls when f_z < 0) or liftoff (pushes only)",
     )
     sim.set_defaults(func=_simulate_command)
-    from .tracking import add_runs_parser
-
-    add_runs_parser(sub)  # qvm runs [compare A B | verify RUN]
+    _add_runs_parser(sub)  # qvm runs [compare A B | verify RUN]
     return parser
 
 

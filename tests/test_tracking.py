@@ -1,4 +1,4 @@
-"""Run manifests, the registry, run comparison and rerun triggers (qvm.tracking).
+"""Run manifests, the registry, run comparison and rerun triggers (qvm.runs).
 
 End to end on a micro study (one speed, N = 16, one Sobol chunk, short runs) through Snakemake
 in temporary copies of the project; the runs are shared by module-scoped fixtures.
@@ -21,7 +21,7 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from qvm import tracking
+from qvm import runs
 from qvm.cli import main
 from qvm.store import read_table, read_units, write_table
 
@@ -179,8 +179,8 @@ def second(project):
 def test_config_hash_ignores_key_order_and_sees_values():
     a = {"study": "x", "sobol": {"seed": 1, "n_base": 16}}
     b = {"sobol": {"n_base": 16, "seed": 1}, "study": "x"}
-    assert tracking.config_sha256(a) == tracking.config_sha256(b)
-    assert tracking.config_sha256(a) != tracking.config_sha256({**a, "sobol": {"seed": 2, "n_base": 16}})
+    assert runs.config_sha256(a) == runs.config_sha256(b)
+    assert runs.config_sha256(a) != runs.config_sha256({**a, "sobol": {"seed": 2, "n_base": 16}})
 
 
 def test_flat_differences_reports_exactly_the_keys_that_differ():
@@ -198,7 +198,7 @@ def test_flat_differences_reports_exactly_the_keys_that_differ():
         "road": {"bumps": [{"start": 1.0, "height": 0.05}, {"start": 2.0, "height": 0.2}]},
         "only_b": 2,
     }
-    diff = tracking.flat_differences(a, b)
+    diff = runs.flat_differences(a, b)
     assert [key for key, _, _ in diff] == [
         "only_a",
         "only_b",
@@ -207,7 +207,7 @@ def test_flat_differences_reports_exactly_the_keys_that_differ():
         "speeds_kmh",
     ]
     assert ("only_a", 1, "(absent)") in diff and ("sobol.n_base", 16, 32) in diff
-    assert tracking.flat_differences(a, a) == []
+    assert runs.flat_differences(a, a) == []
 
 
 def test_no_runs_lists_nothing_and_writes_nothing(tmp_path, capsys):
@@ -250,7 +250,7 @@ def _synthetic_study(results, study, scale, workflow_dir):
         "tire_models": ["linear", "liftoff"],
         "sobol": {"n_base": 16, "seed": 7, "second_order": True, "chunk_size": 100},
     }
-    manifest = tracking.start_run(config, workflow_dir=workflow_dir, results_dir=results)
+    manifest = runs.start_run(config, workflow_dir=workflow_dir, results_dir=results)
     cases = [(speed, tire) for tire in ("linear", "liftoff") for speed in (10.0, 40.0)]
     metrics = pd.DataFrame(
         {
@@ -277,7 +277,7 @@ def _synthetic_study(results, study, scale, workflow_dir):
     write_table(metrics, study_dir / "metrics.parquet")
     write_table(indices, study_dir / "sobol" / "indices.parquet")
     outputs = [str(study_dir / "metrics.parquet"), str(study_dir / "sobol" / "indices.parquet")]
-    return tracking.finish_run(
+    return runs.finish_run(
         manifest,
         succeeded=True,
         whole_study=True,
@@ -302,14 +302,14 @@ def test_tyre_models_are_kept_apart(tmp_path, monkeypatch):
         (40, "liftoff"): "k_s",
     }
 
-    registry = tracking.build_registry(results).set_index("study")
+    registry = runs.build_registry(results).set_index("study")
     assert registry.loc["a", "headline_tire"] == "linear"
     assert registry.loc["a", "peak_body_acc"] == 2.0 and registry.loc["a", "peak_body_acc_liftoff"] == 4.0
     assert registry.loc["b", "top_st_peak_body_acc_liftoff"] == "k_s"
-    tracking.write_registry(results)
+    runs.write_registry(results)
     assert read_units(results / "runs.parquet")["peak_body_acc_liftoff"] == "m/s^2"
 
-    comparison = tracking.compare_runs("a", "b", results)
+    comparison = runs.compare_runs("a", "b", results)
     assert [key for key, _, _ in comparison.config] == ["study"]
     assert len(comparison.metrics) == 4 * 7 and list(dict.fromkeys(comparison.metrics["tire"])) == [
         "linear",
@@ -321,7 +321,7 @@ def test_tyre_models_are_kept_apart(tmp_path, monkeypatch):
     assert (row["A"], row["B"], row["B - A"]) == (4.0, 8.0, 4.0)
     assert len(comparison.indices) == 4 * 5
     np.testing.assert_allclose(comparison.indices["ST_B"], 2 * comparison.indices["ST_A"])
-    figure = tracking.comparison_figure(comparison, tmp_path / "st.png", dpi=40)
+    figure = runs.comparison_figure(comparison, tmp_path / "st.png", dpi=40)
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -330,12 +330,12 @@ def test_tyre_models_are_kept_apart(tmp_path, monkeypatch):
 
 def test_manifest_records_the_run(project, second):
     m = second
-    assert m["format"] == tracking.MANIFEST_FORMAT and m["status"] == "complete" and m["study"] == "micro"
+    assert m["format"] == runs.MANIFEST_FORMAT and m["status"] == "complete" and m["study"] == "micro"
     assert m["started"] < m["finished"] and m["wall_time_s"] > 0
     # the resolved config: the file's keys plus the schema's defaults
     assert m["config"]["sobol"]["seed"] == 7 and m["config"]["sobol"]["bootstrap_seed"] == 8608
     assert m["config"]["road"]["bumps"][1]["height"] == 0.10
-    assert m["config_sha256"] == tracking.config_sha256(m["config"])
+    assert m["config_sha256"] == runs.config_sha256(m["config"])
     vehicle = project / MICRO["vehicle"]
     assert m["vehicle"]["sha256"] == _sha256(vehicle)
     assert m["vehicle"]["data"] == yaml.safe_load(vehicle.read_text())
@@ -384,11 +384,11 @@ def test_same_config_twice_gives_the_same_data_and_manifests_differing_only_in_t
         b = pq.read_table(project / "results" / "micro" / rel)
         assert a.equals(b, check_metadata=True), rel
     assert first["run_id"] != second["run_id"] and first["host"]["workdir"] != second["host"]["workdir"]
-    timing = set(tracking.STAGE_TIMING_KEYS)
-    for key, _, _ in tracking.flat_differences(first, second):
+    timing = set(runs.STAGE_TIMING_KEYS)
+    for key, _, _ in runs.flat_differences(first, second):
         top = key.split(".")[0]
-        assert top in tracking.VOLATILE_KEYS or (top == "stages" and key.rsplit(".", 1)[1] in timing), key
-    assert tracking.stable_view(first) == tracking.stable_view(second)
+        assert top in runs.VOLATILE_KEYS or (top == "stages" and key.rsplit(".", 1)[1] in timing), key
+    assert runs.stable_view(first) == runs.stable_view(second)
 
 
 # --- registry, comparison, verification ------------------------------------------------------
@@ -410,7 +410,7 @@ def test_registry_lists_the_two_studies_and_writes_parquet(project, capsys):
 
 def test_compare_reports_exactly_the_keys_that_differ(project, capsys, tmp_path):
     results = project / "results"
-    comparison = tracking.compare_runs("micro", "micro_car", results)
+    comparison = runs.compare_runs("micro", "micro_car", results)
     assert comparison.config == [
         ("study", "micro", "micro_car"),
         ("vehicle", "config/vehicles/lajqi2012.yaml", "config/vehicles/passenger_car.yaml"),
@@ -419,7 +419,7 @@ def test_compare_reports_exactly_the_keys_that_differ(project, capsys, tmp_path)
         yaml.safe_load((project / f"config/vehicles/{v}.yaml").read_text())
         for v in ("lajqi2012", "passenger_car")
     )
-    expected = {"sha256"} | {key for key, _, _ in tracking.flat_differences(paper, car)}
+    expected = {"sha256"} | {key for key, _, _ in runs.flat_differences(paper, car)}
     assert {key for key, _, _ in comparison.vehicle} == expected
     assert {"parameters.k_s", "ranges.k_s", "name"} <= expected
     assert comparison.versions == [] and comparison.sampling == []
@@ -428,7 +428,7 @@ def test_compare_reports_exactly_the_keys_that_differ(project, capsys, tmp_path)
     assert np.allclose(
         comparison.indices["B - A"], comparison.indices["ST_B"] - comparison.indices["ST_A"], equal_nan=True
     )
-    same = tracking.compare_runs("micro", "micro", results)
+    same = runs.compare_runs("micro", "micro", results)
     assert same.config == same.vehicle == same.versions == [] and not same.outputs["different"]
 
     figure = tmp_path / "compare.png"
@@ -444,19 +444,19 @@ def test_compare_reports_exactly_the_keys_that_differ(project, capsys, tmp_path)
 def test_verify_detects_a_tampered_output_and_a_stray_file(project, tmp_path, capsys):
     results = tmp_path / "results"
     shutil.copytree(project / "results", results)  # keeps modification times
-    assert tracking.verify_run("micro", results).ok
+    assert runs.verify_run("micro", results).ok
     indices_path = results / "micro" / "sobol" / "indices.parquet"
     indices = read_table(indices_path)
     indices.loc[0, "ST"] += 0.01
     write_table(indices, indices_path)
     series = results / "micro" / "sobol" / "timeseries" / "speed_kmh=40" / "tire=linear"
     shutil.copy(series / "part-0000.parquet", series / "part-0009.parquet")  # e.g. an old chunking's
-    check = tracking.verify_run("micro", results)
+    check = runs.verify_run("micro", results)
     assert check.changed == ["sobol/indices.parquet"] and check.missing == []
     assert check.untracked == ["sobol/timeseries/speed_kmh=40/tire=linear/part-0009.parquet"]
     assert main(["runs", "verify", "micro", "--results", str(results)]) == 1
     assert "changed" in capsys.readouterr().out
-    registry = tracking.build_registry(results).set_index("study")
+    registry = runs.build_registry(results).set_index("study")
     assert registry.loc["micro", "outputs"] == "1 changed" and registry.loc["micro_car", "outputs"] == "ok"
     assert main(["runs", "verify", "micro_car", "--results", str(results)]) == 0
 
@@ -552,7 +552,7 @@ def test_chunk_size_changes_nothing_in_the_results(project, tmp_path):
         assert pq.read_table(base / rel).equals(pq.read_table(chunked / rel), check_metadata=True), rel
     assert _dataset(base / "sobol/timeseries").equals(_dataset(chunked / "sobol/timeseries"))
     before = _manifest(project / "results" / "micro" / "run.json")["run_id"]  # in the copy's history
-    comparison = tracking.compare_runs(before, "micro", workdir / "results")
+    comparison = runs.compare_runs(before, "micro", workdir / "results")
     assert comparison.config == [("sobol.chunk_size", 100000, 100)]
     assert all(
         p.startswith("sobol/timeseries/")
@@ -560,7 +560,7 @@ def test_chunk_size_changes_nothing_in_the_results(project, tmp_path):
     )
     assert comparison.outputs["only_b"] == ["sobol/timeseries/speed_kmh=40/tire=linear/part-0001.parquet"]
     assert (comparison.indices["B - A"].fillna(0) == 0).all()
-    check = tracking.verify_run("micro", workdir / "results")  # a partial run answers for its own files
+    check = runs.verify_run("micro", workdir / "results")  # a partial run answers for its own files
     assert check.ok and check.checked == len(m["outputs"]) + len(m["intermediates"])
 
 
@@ -578,7 +578,7 @@ def test_failed_run_is_recorded_as_failed(tmp_path):
     m = _manifest(workdir / "results" / "failing" / "run.json")
     assert m["status"] == "failed" and m["finished"] and m["headline"] is None
     assert _manifest(workdir / "results" / "failing" / "runs" / f"{m['run_id']}.json")["status"] == "failed"
-    (row,) = tracking.build_registry(workdir / "results").itertuples()
+    (row,) = runs.build_registry(workdir / "results").itertuples()
     assert row.status == "failed"
 
 
@@ -597,13 +597,13 @@ def test_killed_run_stays_running_and_shows_as_interrupted(tmp_path):
         while not manifest.is_file() and time.monotonic() < deadline and proc.poll() is None:
             time.sleep(0.1)
         assert manifest.is_file(), "the run never wrote its starting manifest"
-        assert tracking.effective_status(_manifest(manifest)) == "running"
+        assert runs.effective_status(_manifest(manifest)) == "running"
     finally:
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait(timeout=60)
     m = _manifest(manifest)
     assert m["status"] == "running" and m["finished"] is None and m["outputs"] == {}
-    (row,) = tracking.build_registry(workdir / "results").itertuples()
+    (row,) = runs.build_registry(workdir / "results").itertuples()
     assert row.status == "interrupted"
-    with pytest.raises(tracking.RunError, match="interrupted"):
-        tracking.verify_run("killed", workdir / "results")
+    with pytest.raises(runs.RunError, match="interrupted"):
+        runs.verify_run("killed", workdir / "results")

@@ -1,11 +1,11 @@
-# Run tracking (qvm.tracking). The handlers in the Snakefile call these two functions:
+# Run tracking (qvm.runs). The handlers in the Snakefile call these two functions:
 # results/<study>/run.json is written as "running" when a run with jobs for this study starts,
 # and replaced at its end ("complete", "partial", "incomplete" or "failed"); a copy of every
 # finished manifest stays in results/<study>/runs/<run id>.json. Only the Snakemake side lives
-# here (which jobs, which files, which times); what goes into a manifest is qvm.tracking's.
+# here (which jobs, which files, which times); what goes into a manifest is qvm.runs'.
 from collections import Counter
 
-import qvm.tracking
+import qvm.runs
 
 TRACKING = {}
 
@@ -22,7 +22,7 @@ def tracking_start():
     if workflow.touch or not ours:
         return
     TRACKING["needrun"] = {_job_name(job) for job in needrun}
-    TRACKING["manifest"] = qvm.tracking.start_run(
+    TRACKING["manifest"] = qvm.runs.start_run(
         config,
         configfiles=workflow.configfiles,
         targets=[_job_name(job) for job in workflow.dag.targetjobs],
@@ -58,7 +58,7 @@ def tracking_finish(succeeded):
     manifest = TRACKING.pop("manifest", None)
     if manifest is None:
         return
-    qvm.tracking.finish_run(
+    qvm.runs.finish_run(
         manifest,
         succeeded=succeeded,
         whole_study=any(job.rule.name == "all" for job in workflow.dag.targetjobs),

@@ -1,0 +1,149 @@
+"""What a run is made of: package versions, code, host, vehicle file and the Sobol design and analysis.
+
+Each probe returns one section of the manifest (:func:`qvm.runs.start_run`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import platform
+import socket
+import subprocess
+from importlib import metadata
+from pathlib import Path
+
+import yaml
+
+from .common import file_sha256
+
+__all__ = [
+    "PACKAGES",
+    "versions",
+    "code",
+    "host",
+    "vehicle",
+    "sampling",
+]
+
+PACKAGES = (
+    "qvm",
+    "numpy",
+    "scipy",
+    "SALib",
+    "pandas",
+    "pyarrow",
+    "snakemake",
+    "numba",
+    "llvmlite",
+    "matplotlib",
+    "PyYAML",
+    "jsonschema",
+)
+_SOBOL_KEYS = ("seed", "n_base", "second_order", "bootstrap", "bootstrap_seed", "confidence", "chunk_size")
+_GIT_TIMEOUT = 20  # [s]
+
+
+def _version(package: str) -> str | None:
+    try:
+        return metadata.version(package)
+    except metadata.PackageNotFoundError:
+        return None
+
+
+def versions() -> dict:
+    """Python and the version of each of :data:`PACKAGES` (None when not installed)."""
+    return {
+        "python": platform.python_version(),
+        "python_implementation": platform.python_implementation(),
+        **{name: _version(name) for name in PACKAGES},
+    }
+
+
+def _git(args, cwd) -> str | None:
+    try:
+        run = subprocess.run(
+            ["git", *args], cwd=cwd, capture_output=True, text=True, timeout=_GIT_TIMEOUT, check=False
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return run.stdout if run.returncode == 0 else None
+
+
+def _tree_sha256(root: Path, paths) -> str:
+    """sha256 over (relative path, file sha256) of the given files, in sorted order."""
+    digest = hashlib.sha256()
+    for path in sorted(paths, key=lambda p: p.relative_to(root).as_posix()):
+        digest.update(f"{path.relative_to(root).as_posix()}\0{file_sha256(path)}\n".encode())
+    return digest.hexdigest()
+
+
+def _source_files(folder: Path) -> list[Path]:
+    """Every file under a folder except Python's byte-code caches."""
+    return [
+        p for p in folder.rglob("*") if p.is_file() and "__pycache__" not in p.parts and p.suffix != ".pyc"
+    ]
+
+
+def code(workflow_dir) -> dict:
+    """Git commit and dirty flag of the workflow's checkout, and content hashes of the code.
+
+    The dirty flag counts tracked files only (``git status --untracked-files=no``); the two
+    hashes say what ran even when the checkout is dirty or not a git checkout:
+    ``qvm_source_sha256`` covers every file of the installed ``qvm`` package (its sub-packages,
+    schemas and templates included), ``workflow_sha256`` the Snakefile and ``workflow/``.
+    """
+    workflow_dir = Path(workflow_dir).resolve()
+    commit = _git(["rev-parse", "HEAD"], workflow_dir)
+    status = _git(["status", "--porcelain", "--untracked-files=no"], workflow_dir) if commit else None
+    package = Path(__file__).resolve().parents[1]
+    workflow_files = [workflow_dir / "Snakefile"] if (workflow_dir / "Snakefile").is_file() else []
+    if (workflow_dir / "workflow").is_dir():
+        workflow_files += _source_files(workflow_dir / "workflow")
+    return {
+        "git_commit": commit.strip() if commit else None,
+        "git_dirty": bool(status.strip()) if status is not None else None,
+        "qvm_source_sha256": _tree_sha256(package, _source_files(package)),
+        "workflow_sha256": _tree_sha256(workflow_dir, workflow_files) if workflow_files else None,
+    }
+
+
+def host() -> dict:
+    """Machine and process of the run (the pid tells a live run from an interrupted one)."""
+    return {
+        "hostname": socket.gethostname(),
+        "platform": platform.platform(),
+        "machine": platform.machine(),
+        "cpu_count": os.cpu_count(),
+        "pid": os.getpid(),
+        "workdir": str(Path.cwd()),
+    }
+
+
+def vehicle(path) -> dict:
+    """The vehicle file as it was read: path, sha256 and its content (every key, as written)."""
+    path = Path(path)
+    if not path.is_file():
+        return {"path": str(path), "sha256": None, "data": None}
+    return {"path": str(path), "sha256": file_sha256(path), "data": yaml.safe_load(path.read_text())}
+
+
+def sampling(config: dict) -> dict:
+    """The Sobol design and analysis of a study: sampler, analyzer, seeds and sizes.
+
+    ``samples_per_speed`` and ``chunks_per_speed`` follow from ``n_base`` and ``chunk_size``.
+    """
+    from ..parameters import PARAMETER_NAMES
+    from ..sensitivity import n_sobol_samples
+
+    sobol = config.get("sobol", {})
+    out = {
+        "sampler": "SALib.sample.sobol.sample (Saltelli's scheme on a scrambled Sobol' sequence)",
+        "analyzer": "SALib.analyze.sobol.analyze (bootstrap confidence intervals)",
+        **{key: sobol.get(key) for key in _SOBOL_KEYS},
+    }
+    if sobol.get("n_base") and sobol.get("chunk_size"):
+        n = n_sobol_samples(sobol["n_base"], len(PARAMETER_NAMES), bool(sobol.get("second_order")))
+        out["samples_per_speed"] = n
+        out["chunks_per_speed"] = -(-n // sobol["chunk_size"])
+    return out
