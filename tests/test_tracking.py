@@ -5,6 +5,8 @@ in temporary copies of the project; the runs are shared by module-scoped fixture
 """
 
 import hashlib
+import importlib
+import importlib.metadata
 import json
 import os
 import shutil
@@ -215,6 +217,73 @@ def test_no_runs_lists_nothing_and_writes_nothing(tmp_path, capsys):
     assert "no runs found" in capsys.readouterr().out and not (tmp_path / "results").exists()
 
 
+def _spy_on(module, monkeypatch, called: list) -> None:
+    """Wrap every function defined in a module so that the outermost calls land in ``called``."""
+    depth = [0]
+
+    def spy(name, function):
+        def wrapper(*args, **kwargs):
+            if depth[0] == 0:
+                called.append(f"{module.__name__}.{name}")
+            depth[0] += 1
+            try:
+                return function(*args, **kwargs)
+            finally:
+                depth[0] -= 1
+
+        return wrapper
+
+    for name, value in list(vars(module).items()):
+        if callable(value) and getattr(value, "__module__", None) == module.__name__:
+            monkeypatch.setattr(module, name, spy(name, value))
+
+
+def _resolve(qualified: str):
+    module, _, name = qualified.rpartition(".")
+    return getattr(importlib.import_module(module), name)
+
+
+def test_provenance_names_the_sampler_and_analyzer_that_run(monkeypatch):
+    """The manifest names qvm's functions by their objects and the SALib functions they call."""
+    from SALib.analyze import sobol as salib_analyze
+    from SALib.sample import sobol as salib_sample
+    from SALib.test_functions import Ishigami
+
+    from qvm import sensitivity
+    from qvm.runs import provenance
+
+    record = provenance.sampling({"sobol": {"n_base": 16, "second_order": True, "chunk_size": 100}})
+    sampler, analyzer = record["sampler"], record["analyzer"]
+    assert _resolve(sampler["function"]) is sensitivity.sobol_design
+    assert _resolve(analyzer["function"]) is sensitivity.sobol_indices
+    assert sampler["SALib"] == analyzer["SALib"] == importlib.metadata.version("SALib")
+
+    problem = {"num_vars": 3, "names": ["x1", "x2", "x3"], "bounds": [[-np.pi, np.pi]] * 3}
+    called = []
+    for module in (salib_sample, salib_analyze):
+        _spy_on(module, monkeypatch, called)
+    X = sensitivity.sobol_design(problem, 16, seed=7)
+    assert called == sampler["calls"]
+    called.clear()
+    sensitivity.sobol_indices(problem, Ishigami.evaluate(X), num_resamples=10)
+    assert sorted(set(called)) == sorted(analyzer["calls"])  # SALib's analyze among them would fail
+
+
+def test_manifests_of_the_previous_format_stay_readable_and_others_are_refused(tmp_path):
+    old = {
+        "format": "qvm-run-manifest/1",
+        "run_id": "20250101T000000Z-abcdef",
+        "started": "2025-01-01T00:00:00Z",
+    }
+    (tmp_path / "old").mkdir()
+    (tmp_path / "old" / "run.json").write_text(json.dumps(old))
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "run.json").write_text(json.dumps({**old, "format": "qvm-run-manifest/0"}))
+    assert [m["run_id"] for m in runs.find_manifests(tmp_path)] == [old["run_id"]]
+    with pytest.raises(runs.RunError, match="expected format one of"):
+        runs.read_manifest(tmp_path / "other" / "run.json")
+
+
 def test_seed_changes_the_sobol_design_and_the_same_seed_repeats_it(tmp_path):
     from qvm.study import make_sobol_samples
 
@@ -345,6 +414,9 @@ def test_manifest_records_the_run(project, second):
     assert {"git_commit", "git_dirty", "qvm_source_sha256", "workflow_sha256"} <= set(m["code"])
     assert m["host"]["hostname"] and m["host"]["pid"] > 0
     assert m["sampling"]["seed"] == 7 and m["sampling"]["samples_per_speed"] == 16 * 12
+    from qvm.sensitivity import sobol_indices
+
+    assert _resolve(m["sampling"]["analyzer"]["function"]) is sobol_indices  # what ran, not SALib's analyze
     assert m["invocation"]["targets"] == ["all"]
     # every stage has a wall time; the benchmarked ones also CPU time and memory
     rules = {stage["rule"] for stage in m["stages"].values()}

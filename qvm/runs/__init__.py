@@ -5,8 +5,8 @@ Every workflow run that has jobs for a study writes ``results/<study>/run.json``
 
 1. at the start (Snakemake ``onstart``) with status ``running``: run id, study, start time,
    the resolved config (after the schema's defaults) and its sha256, the vehicle file and its
-   sha256, git commit and dirty flag, Python and package versions, host, seeds and sampler
-   settings (:mod:`qvm.runs.provenance`), the targets and the jobs planned;
+   sha256, git commit and dirty flag, Python and package versions, host, seeds, the sampler
+   and analyzer that run (:mod:`qvm.runs.provenance`), the targets and the jobs planned;
 2. at the end (``onsuccess``/``onerror``), replaced atomically, with status ``complete``,
    ``partial`` (only some targets were asked for), ``incomplete`` (a declared output is
    missing) or ``failed`` (a job failed or the run was stopped with Ctrl-C), the end time,

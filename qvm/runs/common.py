@@ -34,8 +34,10 @@ __all__ = [
     "format_table",
 ]
 
-MANIFEST_FORMAT = "qvm-run-manifest/1"
-READABLE_FORMATS = (MANIFEST_FORMAT,)  # formats that the registry reads
+# /2: sampling.sampler and sampling.analyzer are records of the qvm functions that ran and the
+# SALib functions they call (/1 had one line of text each, and named an analyzer that did not run)
+MANIFEST_FORMAT = "qvm-run-manifest/2"
+READABLE_FORMATS = ("qvm-run-manifest/1", MANIFEST_FORMAT)  # the registry lists older runs too
 MANIFEST_NAME = "run.json"
 HISTORY_DIR = "runs"  # results/<study>/runs/<run id>.json: every finished manifest
 REGISTRY_NAME = "runs.parquet"

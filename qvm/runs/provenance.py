@@ -1,6 +1,9 @@
 """What a run is made of: package versions, code, host, vehicle file and the Sobol design and analysis.
 
-Each probe returns one section of the manifest (:func:`qvm.runs.start_run`).
+Each probe returns one section of the manifest (:func:`qvm.runs.start_run`). The sampler and the
+analyzer are named from the function objects that the workflow's stages call, so that the record
+follows the code (``tests/test_tracking.py`` checks that those functions call the SALib functions
+named here, and nothing else of SALib's Sobol modules).
 """
 
 from __future__ import annotations
@@ -19,11 +22,14 @@ from .common import file_sha256
 
 __all__ = [
     "PACKAGES",
+    "SAMPLER_CALLS",
+    "ANALYZER_CALLS",
     "versions",
     "code",
     "host",
     "vehicle",
     "sampling",
+    "qualified_name",
 ]
 
 PACKAGES = (
@@ -39,6 +45,15 @@ PACKAGES = (
     "matplotlib",
     "PyYAML",
     "jsonschema",
+)
+# SALib functions that qvm.sensitivity.sobol_design and sobol_indices call (strings: importing
+# SALib costs about 0.6 s, which every run's start would pay for a name)
+SAMPLER_CALLS = ("SALib.sample.sobol.sample",)
+ANALYZER_CALLS = (
+    "SALib.analyze.sobol.separate_output_values",
+    "SALib.analyze.sobol.first_order",
+    "SALib.analyze.sobol.total_order",
+    "SALib.analyze.sobol.second_order",
 )
 _SOBOL_KEYS = ("seed", "n_base", "second_order", "bootstrap", "bootstrap_seed", "confidence", "chunk_size")
 _GIT_TIMEOUT = 20  # [s]
@@ -128,18 +143,30 @@ def vehicle(path) -> dict:
     return {"path": str(path), "sha256": file_sha256(path), "data": yaml.safe_load(path.read_text())}
 
 
-def sampling(config: dict) -> dict:
-    """The Sobol design and analysis of a study: sampler, analyzer, seeds and sizes.
+def qualified_name(function) -> str:
+    """``module.qualname`` of a function object, e.g. ``qvm.sensitivity.sobol_indices``."""
+    return f"{function.__module__}.{function.__qualname__}"
 
+
+def sampling(config: dict) -> dict:
+    """The Sobol design and analysis of a study: functions, SALib version, seeds and sizes.
+
+    ``sampler`` and ``analyzer`` are ``{"function", "calls", "SALib"}``: the qvm function that
+    ran (named from the function object), the SALib functions it calls and SALib's version.
     ``samples_per_speed`` and ``chunks_per_speed`` follow from ``n_base`` and ``chunk_size``.
     """
     from ..parameters import PARAMETER_NAMES
-    from ..sensitivity import n_sobol_samples
+    from ..sensitivity import n_sobol_samples, sobol_design, sobol_indices
 
+    salib = _version("SALib")
     sobol = config.get("sobol", {})
     out = {
-        "sampler": "SALib.sample.sobol.sample (Saltelli's scheme on a scrambled Sobol' sequence)",
-        "analyzer": "SALib.analyze.sobol.analyze (bootstrap confidence intervals)",
+        "sampler": {"function": qualified_name(sobol_design), "calls": list(SAMPLER_CALLS), "SALib": salib},
+        "analyzer": {
+            "function": qualified_name(sobol_indices),
+            "calls": list(ANALYZER_CALLS),
+            "SALib": salib,
+        },
         **{key: sobol.get(key) for key in _SOBOL_KEYS},
     }
     if sobol.get("n_base") and sobol.get("chunk_size"):
