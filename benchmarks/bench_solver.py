@@ -7,7 +7,7 @@ nothing about timings:
 1. ``qvm.simulate(..., keep_states=False)`` (method "exact") for growing batches of parameter
    sets drawn uniformly inside ``LAJQI2012.ranges``: best of 3 calls after one warm-up call,
    wall nanoseconds per run-step, and the part of each call spent in
-   ``qvm.solve.discretize`` (the batched matrix exponential) against the rest. The first call
+   ``qvm.solve.foh.discretize_matrices`` (the batched matrix exponential) against the rest. The first call
    of the process (numba compile or cache load) is reported on its own.
 2. Per-run cost of a loop of ``scipy.signal.lsim`` calls (interp=True: the input is linear
    between samples, the same first-order-hold road the exact solver integrates), of a loop of
@@ -42,9 +42,11 @@ import scipy.integrate
 import scipy.signal
 
 import qvm
-from qvm import solve
 from qvm.model import state_matrices
 from qvm.parameters import LAJQI2012, Damper, Stop, Suspension
+from qvm.solve import foh, time_grid
+from qvm.solve.exact import exact_kernel
+from qvm.solve.layout import LANES
 
 SPEED_KMH = 20.0
 DT = 1e-3
@@ -80,8 +82,8 @@ NONLINEAR_PATHS = {  # label: simulate() keywords
 
 @contextmanager
 def discretize_timer():
-    """Wrap qvm.solve._discretize_matrices (looked up at call time by the exact method) to time it."""
-    original = solve._discretize_matrices
+    """Wrap qvm.solve.foh.discretize_matrices (looked up at call time by the exact method) to time it."""
+    original = foh.discretize_matrices
     calls = []
 
     def timed(*args, **kwargs):
@@ -90,11 +92,11 @@ def discretize_timer():
         calls.append(time.perf_counter() - t0)
         return out
 
-    solve._discretize_matrices = timed
+    foh.discretize_matrices = timed
     try:
         yield calls
     finally:
-        solve._discretize_matrices = original
+        foh.discretize_matrices = original
 
 
 def cpu_model():
@@ -228,7 +230,7 @@ def main(argv=None):
     print(f"  numba       : {numba.__version__}, threads = {numba.get_num_threads()}")
     print(f"  numpy/scipy : {np.__version__} / {scipy.__version__}")
     print(f"  load average: {loadavg()} (1/5/15 min, at start)")
-    print(f"  qvm         : {qvm.__version__}, kernel lanes = {solve.LANES}")
+    print(f"  qvm         : {qvm.__version__}, kernel lanes = {LANES}")
     print(
         f"  problem     : paper road at {SPEED_KMH:g} km/h, dt = {DT:g} s, {DURATION:g} s "
         f"-> {N_SAMPLES} samples a run; seed = {args.seed}"
@@ -241,7 +243,7 @@ def main(argv=None):
     t0 = time.perf_counter()
     run_exact(params_all[:1], road)
     first_call = time.perf_counter() - t0
-    stats = solve._exact_kernel.stats
+    stats = exact_kernel.stats
     cache = f"cache hits {sum(stats.cache_hits.values())}, misses {sum(stats.cache_misses.values())}"
     t0 = time.perf_counter()
     run_exact(params_all[:1], road)
@@ -251,11 +253,11 @@ def main(argv=None):
         ["second call (1 run)", fmt_time(second_call), "compiled"],
     ]
     if not args.no_compile:
-        fresh = numba.njit(parallel=True)(solve._exact_kernel.py_func)  # no cache: a real compile
+        fresh = numba.njit(parallel=True)(exact_kernel.py_func)  # no cache: a real compile
         t0 = time.perf_counter()
-        fresh.compile(solve._exact_kernel.signatures[0])
+        fresh.compile(exact_kernel.signatures[0])
         fresh_compile = time.perf_counter() - t0
-        compile_rows.append(["fresh compile of _exact_kernel", fmt_time(fresh_compile), "no cache"])
+        compile_rows.append(["fresh compile of exact_kernel", fmt_time(fresh_compile), "no cache"])
     print_table(
         "0. Compilation / first call",
         ["what", "time", "note"],
@@ -304,7 +306,7 @@ def main(argv=None):
             f"run-steps = runs x {N_SAMPLES}; ns/run-step is wall time, core-ns multiplies by the "
             f"{numba.get_num_threads()} numba threads",
             "discretize = the numba Taylor expm of the 6x6 augmented matrices of every run "
-            "(qvm.solve._discretize_matrices), timed inside the same call;",
+            "(qvm.solve.foh.discretize_matrices), timed inside the same call;",
             "rest = road sampling, coefficient packing and the compiled recurrence with in-loop metrics;",
             "cpu/wall = process CPU time / wall time of the best call (up to the thread count when "
             "nothing else competes)",
@@ -315,7 +317,7 @@ def main(argv=None):
 
     # --- 2. per-run cost of the scipy loops ----------------------------------------------------
     ref = LAJQI2012.parameters.as_array()
-    t = solve.time_grid(DT, DURATION)
+    t = time_grid(DT, DURATION)
     u = np.ascontiguousarray(road.elevation(t, SPEED_KMH), dtype=float)
     x0 = np.array([u[0], u[0], 0.0, 0.0])
     # the reference vehicle first (its output is kept for section 3), then random draws

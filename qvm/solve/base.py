@@ -1,0 +1,91 @@
+"""The contract every method of :data:`qvm.solve.METHODS` keeps.
+
+A runner takes one :class:`Problem`, already checked by the front end
+(:func:`qvm.solve.simulate`), and returns ``(states, metrics, info)``:
+
+states : ndarray, shape (n_runs, n_out, 4) or None
+    (z_u, z_s, v_u, v_s) at every ``decimate``-th sample; None when ``keep_states`` is False.
+metrics : dict of str to ndarray, shape (n_runs,)
+    The metrics of :mod:`qvm.outputs`, in the order of ``METRIC_NAMES``, from every sample.
+info : dict
+    Solver details for :attr:`qvm.solve.SimulationResult.info` (e.g. ``substeps``).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .. import outputs
+from ..model import N_STATES, ForceModel
+from ..road import Road
+
+__all__ = ["Problem", "allocate", "compiled_output"]
+
+
+class Problem(NamedTuple):
+    """One batch on one road, as handed to a runner.
+
+    Attributes
+    ----------
+    params : ndarray, shape (n_runs, 5)
+        Parameter sets, columns ordered as PARAMETER_NAMES.
+    forces : ForceModel
+        The force laws of suspension and tyre.
+    road : Road
+    speed_kmh : float or None
+        [km/h]
+    dt : float
+        Step of the full-rate grid. [s]
+    timepts : ndarray, shape (n_steps + 1,)
+        Full-rate time grid, 0, dt, ..., duration. [s]
+    z_r : ndarray, shape (n_steps + 1,)
+        Road height at ``timepts``. [m]
+    x0 : ndarray, shape (n_runs, 4)
+        Initial state (z_u, z_s, v_u, v_s). [m, m, m/s, m/s]
+    keep_states : bool
+    decimate : int
+        Keep every ``decimate``-th sample of the states.
+    substeps : int or None
+        RK4 steps per dt where RK4 runs; None: from each run's fastest mode.
+    road_input : {"continuous", "sampled"}
+        The road the solve_ivp methods integrate.
+    rtol, atol : float
+        Tolerances of the solve_ivp methods.
+    """
+
+    params: np.ndarray
+    forces: ForceModel
+    road: Road
+    speed_kmh: float | None
+    dt: float
+    timepts: np.ndarray
+    z_r: np.ndarray
+    x0: np.ndarray
+    keep_states: bool
+    decimate: int
+    substeps: int | None
+    road_input: str
+    rtol: float
+    atol: float
+
+
+def allocate(problem: Problem):
+    """The arrays a compiled runner writes: states and metrics.
+
+    Returns
+    -------
+    states : ndarray, shape (n_runs, n_out, 4), or (n_runs, 0, 4) when no states are kept
+    metric_array : ndarray, shape (n_runs, N_METRICS)
+    """
+    n_runs = problem.params.shape[0]
+    n_out = (problem.z_r.size - 1) // problem.decimate + 1
+    states = np.empty((n_runs, n_out if problem.keep_states else 0, N_STATES))
+    return states, np.empty((n_runs, outputs.N_METRICS))
+
+
+def compiled_output(problem: Problem, states, metric_array):
+    """(states, metrics) of the runner contract from the arrays of :func:`allocate`."""
+    metrics = {name: metric_array[:, i] for i, name in enumerate(outputs.METRIC_NAMES)}
+    return (states if problem.keep_states else None), metrics

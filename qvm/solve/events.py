@@ -1,0 +1,282 @@
+"""The events method: fixed-step RK4 on the piecewise-linear road, cut at switching instants.
+
+For the nonlinear suspensions (damper curve with kinks, end stops) and the lift-off tyre.
+Every RK4 step is first taken plainly; a step over which a switching function (tyre contact,
+bump stop, rebound stop, damper kink) changes sign is redone by :func:`step_with_events`,
+which locates the instant and cuts the step there, so the new branch of the force law is
+taken from that instant on. The exact method uses the same step for the lift-off tyre.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from .. import forces, outputs
+from ..model import GRAVITY, ForceModel
+from .base import Problem, allocate, compiled_output
+
+__all__ = [
+    "OMEGA_H_MAX",
+    "EVENT_XTOL",
+    "EVENT_MAX_ITER",
+    "auto_substeps",
+    "pack_run_params",
+    "run",
+    "step_with_events",
+]
+
+# fixed-step RK4 of the events method: substeps are chosen so that omega_max h stays below this
+# (omega_max the fastest undamped mode of the batch, stops included); at 0.2 RK4 agrees with
+# DOP853 (rtol 1e-10) to ~1e-8 m on the paper's roads, the test bound is 1e-5 m
+OMEGA_H_MAX = 0.2
+# switching instants are located to this fraction of a step
+EVENT_XTOL = 1e-10
+EVENT_MAX_ITER = 60
+
+
+def run(problem: Problem):
+    """Runner of the events method (see :mod:`qvm.solve.base` for the contract)."""
+    laws = problem.forces
+    substeps = substeps_per_run(problem)
+    states, metric_array = allocate(problem)
+    _events_kernel(
+        pack_run_params(problem.params),
+        laws.damper_velocity,
+        laws.damper_shape,
+        laws.damper_kinks,
+        laws.stops,
+        laws.liftoff,
+        problem.z_r,
+        problem.x0,
+        problem.dt,
+        substeps,
+        problem.decimate,
+        states,
+        metric_array,
+    )
+    return *compiled_output(problem, states, metric_array), {"substeps": int(substeps.max())}
+
+
+def substeps_per_run(problem: Problem) -> np.ndarray:
+    """RK4 steps per dt of each run: ``problem.substeps``, or :func:`auto_substeps` when None."""
+    if problem.substeps is None:
+        return auto_substeps(problem.params, problem.forces, problem.dt)
+    return np.full(problem.params.shape[0], problem.substeps, dtype=np.int64)
+
+
+def pack_run_params(p):
+    """k_s, c_d, k_t, m_s, m_u, F_static, 1/m_s, 1/m_u of each run, shape (n_runs, 8)."""
+    p = np.atleast_2d(p)
+    return np.ascontiguousarray(np.column_stack([p, GRAVITY * (p[:, 3] + p[:, 4]), 1 / p[:, 3], 1 / p[:, 4]]))
+
+
+def auto_substeps(p, forces: ForceModel, dt) -> np.ndarray:
+    """RK4 steps per dt of each run so that omega_max h <= OMEGA_H_MAX.
+
+    Each run gets its own count, so a run's result never depends on the other runs of its
+    batch (its Sobol chunk). omega_max bounds the run's fastest undamped mode from above: the
+    wheel on its tyre, the spring and the linear part of an engaged stop (a cubic stop
+    stiffens further with depth; give ``substeps`` yourself for a very progressive one).
+
+    Returns
+    -------
+    ndarray of int64, shape (n_runs,)
+    """
+    k_s, _, k_t, _, m_u = p.T
+    stop_k = max(forces.stops[1], forces.stops[4])
+    omega_max = np.sqrt((k_s + k_t + stop_k) / m_u)
+    return np.maximum(1, np.ceil(omega_max * dt / OMEGA_H_MAX)).astype(np.int64)
+
+
+@njit(cache=True, inline="always")
+def _derivative_nl(x, z_r, pr, nodes_v, nodes_phi, stops, liftoff, dx):
+    """x' of the nonlinear model into dx; pr as made by :func:`pack_run_params`."""
+    a_u, a_s = _accelerations(x[0], x[1], x[2], x[3], z_r, pr, nodes_v, nodes_phi, stops, liftoff)
+    dx[0] = x[2]
+    dx[1] = x[3]
+    dx[2] = a_u
+    dx[3] = a_s
+
+
+@njit(cache=True, inline="always")
+def _accelerations(z_u, z_s, v_u, v_s, z_r, pr, nodes_v, nodes_phi, stops, liftoff):
+    """(a_u, a_s) of the nonlinear model. [m/s^2]"""
+    f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
+    f_tire = forces.tire_force(pr[5] + pr[2] * (z_r - z_u), liftoff) - pr[5]
+    return (f_tire - f_susp) * pr[7], f_susp * pr[6]  # pr[6], pr[7] = 1/m_s, 1/m_u
+
+
+@njit(cache=True, inline="always")
+def _rk4(z_u, z_s, v_u, v_s, s, h, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff):
+    """One RK4 step of length h from time s into the road interval (z_r = u0 + slope s)."""
+    r0 = u0 + slope * s
+    rm = u0 + slope * (s + 0.5 * h)
+    r1 = u0 + slope * (s + h)
+    a1u, a1s = _accelerations(z_u, z_s, v_u, v_s, r0, pr, nodes_v, nodes_phi, stops, liftoff)
+    z2u, z2s, v2u, v2s = z_u + 0.5 * h * v_u, z_s + 0.5 * h * v_s, v_u + 0.5 * h * a1u, v_s + 0.5 * h * a1s
+    a2u, a2s = _accelerations(z2u, z2s, v2u, v2s, rm, pr, nodes_v, nodes_phi, stops, liftoff)
+    z3u, z3s, v3u, v3s = z_u + 0.5 * h * v2u, z_s + 0.5 * h * v2s, v_u + 0.5 * h * a2u, v_s + 0.5 * h * a2s
+    a3u, a3s = _accelerations(z3u, z3s, v3u, v3s, rm, pr, nodes_v, nodes_phi, stops, liftoff)
+    z4u, z4s, v4u, v4s = z_u + h * v3u, z_s + h * v3s, v_u + h * a3u, v_s + h * a3s
+    a4u, a4s = _accelerations(z4u, z4s, v4u, v4s, r1, pr, nodes_v, nodes_phi, stops, liftoff)
+    w = h / 6.0
+    return (
+        z_u + w * (v_u + 2.0 * v2u + 2.0 * v3u + v4u),
+        z_s + w * (v_s + 2.0 * v2s + 2.0 * v3s + v4s),
+        v_u + w * (a1u + 2.0 * a2u + 2.0 * a3u + a4u),
+        v_s + w * (a1s + 2.0 * a2s + 2.0 * a3s + a4s),
+    )
+
+
+@njit(cache=True, inline="always")
+def _switch(i, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
+    """Switching function i: 0 tyre contact [N], 1 bump stop, 2 rebound stop [m], 3+ damper kinks [m/s]."""
+    if i == 0:
+        return pr[5] + pr[2] * (z_r - z_u)
+    if i == 1:
+        return (z_u - z_s) - stops[0]
+    if i == 2:
+        return (z_s - z_u) - stops[3]
+    return (v_u - v_s) - kinks[i - 3]
+
+
+@njit(cache=True, inline="always")
+def _any_switch(active, g, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
+    """Evaluate the switching functions into g; True if one changed sign since its last value."""
+    changed = False
+    for i in range(active.shape[0]):
+        if active[i]:
+            value = _switch(i, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops)
+            if (value < 0.0) != (g[i] < 0.0):
+                changed = True
+            g[i] = value
+    return changed
+
+
+@njit(cache=True)
+def step_with_events(x, s, s_end, u0, slope, pr, nodes_v, nodes_phi, kinks, stops, liftoff, active, g):
+    """Integrate x (4,) from s to s_end, cutting the step at every switching instant.
+
+    ``g`` holds the switching functions at s. A sign change over the step is located by the
+    Illinois method on the RK4 solution from the step's start; the step is cut just past the
+    root, so the new branch of the force law is taken from there on, and resumed.
+    """
+    while True:
+        h = s_end - s
+        n0, n1, n2, n3 = _rk4(x[0], x[1], x[2], x[3], s, h, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff)
+        first = -1
+        first_theta = 2.0
+        ga = 0.0
+        gb = 0.0
+        for i in range(active.shape[0]):
+            if not active[i]:
+                continue
+            g1 = _switch(i, n0, n1, n2, n3, u0 + slope * s_end, pr, kinks, stops)
+            if (g[i] < 0.0) != (g1 < 0.0):
+                theta = g[i] / (g[i] - g1)
+                if theta < first_theta:
+                    first, first_theta, ga, gb = i, theta, g[i], g1
+        if first < 0:
+            x[0], x[1], x[2], x[3] = n0, n1, n2, n3
+            _any_switch(active, g, n0, n1, n2, n3, u0 + slope * s_end, pr, kinks, stops)
+            return
+        # Illinois on tau in (0, h]: a keeps the old sign, b the new one
+        a, b = 0.0, h
+        side = 0
+        for _ in range(EVENT_MAX_ITER):
+            if b - a <= EVENT_XTOL * h:
+                break
+            tau = (a * gb - b * ga) / (gb - ga)
+            if not (a < tau < b):
+                tau = 0.5 * (a + b)
+            t0, t1, t2, t3 = _rk4(
+                x[0], x[1], x[2], x[3], s, tau, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff
+            )
+            gt = _switch(first, t0, t1, t2, t3, u0 + slope * (s + tau), pr, kinks, stops)
+            if (gt < 0.0) == (gb < 0.0):
+                b, gb = tau, gt
+                if side == 1:
+                    ga *= 0.5
+                side = 1
+            else:
+                a, ga = tau, gt
+                if side == -1:
+                    gb *= 0.5
+                side = -1
+        if b >= h:
+            x[0], x[1], x[2], x[3] = n0, n1, n2, n3
+            _any_switch(active, g, n0, n1, n2, n3, u0 + slope * s_end, pr, kinks, stops)
+            return
+        t0, t1, t2, t3 = _rk4(x[0], x[1], x[2], x[3], s, b, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff)
+        x[0], x[1], x[2], x[3] = t0, t1, t2, t3
+        s = s + b
+        _any_switch(active, g, t0, t1, t2, t3, u0 + slope * s, pr, kinks, stops)
+        g[first] = gb  # the located side, whatever rounding says at the cut
+
+
+@njit(parallel=True, cache=True)
+def _events_kernel(
+    run_params, nodes_v, nodes_phi, kinks, stops, liftoff, u, x0, dt, substeps, decimate, states, metric_array
+):
+    """RK4 with located switching instants for every run, folding metrics in.
+
+    Every step is first taken plainly; only a step over which a switching function changes
+    sign is redone by :func:`step_with_events`.
+
+    run_params : (n_runs, 8) of :func:`pack_run_params`; u : (n_steps + 1,) road,
+    linear between samples; states : (n_runs, n_out, 4) or (n_runs, 0, 4); metric_array :
+    (n_runs, N_METRICS), written.
+    """
+    n = u.shape[0]
+    keep = states.shape[1] > 0
+    n_switch = 3 + kinks.shape[0]
+    for r in prange(run_params.shape[0]):
+        pr = run_params[r]
+        n_sub = substeps[r]
+        h = dt / n_sub
+        active = np.ones(n_switch, dtype=np.bool_)
+        active[0] = liftoff
+        active[1] = np.isfinite(stops[0])
+        active[2] = np.isfinite(stops[3])
+        g = np.zeros(n_switch)
+        x = x0[r].copy()
+        z_u, z_s, v_u, v_s = x[0], x[1], x[2], x[3]
+        _any_switch(active, g, z_u, z_s, v_u, v_s, u[0], pr, kinks, stops)
+        acc = np.empty((outputs.N_METRICS, 1))
+        contact = pr[5] + pr[2] * (u[0] - z_u)
+        f_z = forces.tire_force(contact, liftoff)
+        f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
+        outputs.metric_init(acc, 0, contact, f_z, f_susp * pr[6], f_z - pr[5], z_s - z_u)
+        if keep:
+            for i in range(4):
+                states[r, 0, i] = x[i]
+        for k in range(n - 1):
+            u0 = u[k]
+            slope = (u[k + 1] - u0) / dt
+            for sub in range(n_sub):
+                s0 = sub * h
+                s1 = dt if sub == n_sub - 1 else (sub + 1) * h
+                n0, n1, n2, n3 = _rk4(
+                    z_u, z_s, v_u, v_s, s0, s1 - s0, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff
+                )
+                if _any_switch(active, g, n0, n1, n2, n3, u0 + slope * s1, pr, kinks, stops):
+                    # restore the switching values at s0 and redo the step with events
+                    _any_switch(active, g, z_u, z_s, v_u, v_s, u0 + slope * s0, pr, kinks, stops)
+                    x[0], x[1], x[2], x[3] = z_u, z_s, v_u, v_s
+                    step_with_events(
+                        x, s0, s1, u0, slope, pr, nodes_v, nodes_phi, kinks, stops, liftoff, active, g
+                    )
+                    n0, n1, n2, n3 = x[0], x[1], x[2], x[3]
+                z_u, z_s, v_u, v_s = n0, n1, n2, n3
+            contact_new = pr[5] + pr[2] * (u[k + 1] - z_u)
+            f_z = forces.tire_force(contact_new, liftoff)
+            f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
+            outputs.metric_update(
+                acc, 0, contact, contact_new, f_z, f_susp * pr[6], f_z - pr[5], z_s - z_u, dt
+            )
+            contact = contact_new
+            if keep and (k + 1) % decimate == 0:
+                m = (k + 1) // decimate
+                states[r, m, 0], states[r, m, 1], states[r, m, 2], states[r, m, 3] = z_u, z_s, v_u, v_s
+        outputs.metric_finish(acc, 0, n, metric_array[r])
