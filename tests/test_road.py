@@ -1,13 +1,21 @@
-"""qvm.road: the paper's bump road (Table 2), sampled profiles, road files."""
+"""qvm.road: the paper's bump road (Table 2), sampled profiles, road files, ISO 8608 roads."""
 
 import numpy as np
 import pytest
+import scipy.integrate
+import scipy.signal
 
+import qvm
+from qvm.parameters import LAJQI2012
 from qvm.road import (
+    ISO8608_BAND,
+    ISO8608_CLASSES,
     KMH,
     PAPER_ROAD_LENGTH,
     Bump,
     CosineBumps,
+    ISO8608Road,
+    ISO8608Spectrum,
     RoadError,
     SampledProfile,
     SineInTime,
@@ -208,3 +216,181 @@ def test_road_file_message_shows_the_bad_value_as_a_plain_number(tmp_path):
     path.write_text("distance,height\n0,0\n1,nan\n")
     with pytest.raises(RoadError, match=r"sample 1 is nan$"):
         SampledProfile.from_csv(path)
+
+
+# --- measured profiles: start offset, irregular spacing, the ASTM E1926 moving average ------
+
+
+def test_profile_not_starting_at_zero_is_refused_unless_an_offset_is_allowed(tmp_path, message_with):
+    path = tmp_path / "road.csv"
+    path.write_text("distance,height\n12.5,0\n13.5,0.1\n14.5,0\n")
+    with pytest.raises(RoadError, match=message_with(path, "'distance' must start at 0 m", "12.5 m")):
+        SampledProfile.from_csv(path)
+    road = SampledProfile.from_csv(path, allow_offset=True)
+    np.testing.assert_array_equal(road.distance, [0.0, 1.0, 2.0])
+    assert road.offset == 12.5 and road.length == 2.0
+
+
+def test_irregular_spacing_is_resampled_by_linear_interpolation():
+    road = SampledProfile([0.0, 0.1, 0.3, 0.4, 1.0], [0.0, 0.01, 0.03, 0.04, 0.1])
+    assert road.spacing is None
+    uniform = road.resampled(0.05)
+    assert uniform.spacing == pytest.approx(0.05)
+    np.testing.assert_allclose(uniform.height, 0.1 * uniform.distance, atol=1e-15)  # the line z = 0.1 x
+    assert road.resampled().spacing == pytest.approx(1 / 7)  # the median interval 0.15 m, 7 in 1 m
+
+
+def test_moving_average_window_and_place():
+    """k = round(0.25 m / dx) samples; on a straight line the average sits on the line at the window centre."""
+    dx = 0.05
+    x = np.arange(201) * dx
+    road = SampledProfile(x, 0.02 * x + 0.1)
+    smooth = road.moving_average()
+    k = 5
+    assert smooth.distance.size == x.size - k + 1
+    assert smooth.offset == pytest.approx((k - 1) * dx / 2)
+    np.testing.assert_allclose(smooth.height, 0.02 * (smooth.distance + smooth.offset) + 0.1, rtol=1e-13)
+
+
+@pytest.mark.parametrize("wavelength", [0.5, 1.0, 2.0], ids=["0.5 m", "1 m", "2 m"])
+def test_moving_average_gain_on_a_sine(wavelength):
+    """A k-point average of a sampled sine scales it by sin(k theta / 2) / (k sin(theta / 2))."""
+    dx = 0.01
+    x = np.arange(int(40 / dx) + 1) * dx
+    smooth = SampledProfile(x, np.sin(2 * np.pi * x / wavelength)).moving_average()
+    theta = 2 * np.pi * dx / wavelength
+    k = 25
+    gain = np.sin(k * theta / 2) / (k * np.sin(theta / 2))
+    expected = gain * np.sin(2 * np.pi * (smooth.distance + smooth.offset) / wavelength)
+    np.testing.assert_allclose(smooth.height, expected, rtol=0, atol=1e-12)
+
+
+def test_csv_moving_average_option(tmp_path):
+    path = tmp_path / "road.csv"
+    x = np.arange(11) * 0.125
+    path.write_text("distance,height\n" + "".join(f"{a},{b}\n" for a, b in zip(x, x**2, strict=True)))
+    smooth = SampledProfile.from_csv(path, moving_average=True)
+    np.testing.assert_allclose(smooth.height, 0.5 * (x[:-1] ** 2 + x[1:] ** 2), rtol=1e-14)  # k = 2
+
+
+# --- ISO 8608 random roads --------------------------------------------------------------------
+
+ROAD_LENGTH = 4000.0  # [m], the length of the issue's CLI example
+N0 = 0.1  # ISO 8608 reference spatial frequency [cycles/m]
+# ISO 8608 Table 1: class limits of G_d(n0) [1e-6 m^3]; the class value is their geometric mean
+CLASS_LIMITS = {"A": (8, 32), "B": (32, 128), "C": (128, 512), "D": (512, 2048), "H": (131072, 524288)}
+
+
+@pytest.fixture(scope="module")
+def class_c_road():
+    return ISO8608Road("C", length=ROAD_LENGTH, seed=7)
+
+
+@pytest.mark.parametrize("letter", list(CLASS_LIMITS), ids=list(CLASS_LIMITS))
+def test_class_letter_means_the_geometric_mean_of_its_limits(letter):
+    lower, upper = CLASS_LIMITS[letter]
+    expected = np.sqrt(lower * upper) * 1e-6
+    assert ISO8608_CLASSES[letter] == pytest.approx(expected, rel=1e-12)
+    assert ISO8608Spectrum.of(letter.lower()).gd_n0 == pytest.approx(expected, rel=1e-12)
+    assert ISO8608Spectrum.of(letter).psd(N0) == pytest.approx(expected, rel=1e-12)
+
+
+def test_an_explicit_gd_n0_is_accepted():
+    assert ISO8608Spectrum.of(3e-4).gd_n0 == 3e-4
+    assert ISO8608Spectrum.of("3e-4").gd_n0 == 3e-4
+
+
+def test_variance_over_the_road_is_the_band_integral(class_c_road):
+    """Deterministic amplitudes: over the whole road the variance is the integral, no sampling error."""
+    lo, hi = ISO8608_BAND
+    closed_form = 256e-6 * N0**2 * (1 / lo - 1 / hi)  # w = 2
+    assert class_c_road.spectrum.variance() == pytest.approx(closed_form, rel=1e-12)
+    x = np.arange(int(ROAD_LENGTH / 0.01)) * 0.01
+    z = class_c_road.height_at(x)
+    # the 0.01 m grid is not the FFT grid: linear interpolation between grid points (0.0055 m
+    # apart) lowers the variance by ~(pi dx n)^2 / 3 of the highest harmonics, far below 0.1 %
+    assert z.var() == pytest.approx(closed_form, rel=1e-3)
+    assert abs(z.mean()) < 1e-7 * z.std()  # no DC harmonic: zero up to rounding over 4e5 samples
+
+
+def test_variance_over_half_the_road_within_its_statistical_error(class_c_road):
+    """Over a window W the variance scatters: rel. std sqrt(int G^2 dn / (W (int G dn)^2)) (Gaussian)."""
+    window = ROAD_LENGTH / 2
+    z = class_c_road.height_at(np.arange(0.0, window, 0.02))
+    n = np.geomspace(*ISO8608_BAND, 20001)
+    g = class_c_road.spectrum.psd(n)
+    rel_std = np.sqrt(scipy.integrate.trapezoid(g**2, n) / window) / class_c_road.spectrum.variance()
+    assert abs(z.var() / class_c_road.spectrum.variance() - 1) < 3 * rel_std
+
+
+@pytest.mark.parametrize("waviness", [1.0, 2.0, 3.0], ids=["w=1", "w=2", "w=3"])
+def test_band_power_closed_form_is_the_integral_of_the_psd(waviness):
+    spectrum = ISO8608Spectrum(1e-4, waviness)
+    numeric = scipy.integrate.quad(spectrum.psd, *ISO8608_BAND, limit=200, epsrel=1e-12)[0]
+    assert spectrum.variance() == pytest.approx(numeric, rel=1e-9)
+    road = ISO8608Road(1e-4, waviness=waviness, length=500.0, seed=1)
+    heights = road.height_at(np.arange(0.0, 500.0, 0.005))  # whole road; interpolation < 0.1 %
+    assert heights.var() == pytest.approx(numeric, rel=1e-3)
+
+
+def test_welch_psd_is_the_target_within_20_percent(class_c_road):
+    dx = 0.05  # [m], 7 samples per shortest wavelength of the band
+    z = class_c_road.height_at(np.arange(0.0, ROAD_LENGTH, dx))
+    n, psd = scipy.signal.welch(z, fs=1 / dx, nperseg=2048)  # one-sided, 102 m segments
+    inside = (n >= 0.05) & (n <= 1.0)
+    ratio = psd[inside] / class_c_road.spectrum.psd(n[inside])
+    assert inside.sum() > 90
+    np.testing.assert_array_less(np.abs(ratio - 1), 0.20)
+
+
+def test_same_seed_same_road_other_seed_other_road(class_c_road):
+    x = np.linspace(0, ROAD_LENGTH, 10001)
+    again = ISO8608Road("C", length=ROAD_LENGTH, seed=7)
+    np.testing.assert_array_equal(again.height_at(x), class_c_road.height_at(x))  # same computation
+    other = ISO8608Road("C", length=ROAD_LENGTH, seed=8)
+    assert np.corrcoef(other.height_at(x), class_c_road.height_at(x))[0, 1] < 0.2
+
+
+def test_the_road_is_a_function_of_distance(class_c_road):
+    x = np.linspace(0, 1000, 5001)
+    at_20 = class_c_road.elevation(x / (20 * KMH), 20)
+    at_90 = class_c_road.elevation(x / (90 * KMH), 90)
+    # x / v * v differs from x by ~1e-16 x (1e-13 m at 1 km), times slopes below 1: 1e-12 m bounds it
+    np.testing.assert_allclose(at_20, at_90, rtol=0, atol=1e-12)
+    assert class_c_road.traverse_time(72) == pytest.approx(ROAD_LENGTH / 20)
+    assert class_c_road.breakpoints(72).size == 0  # smooth
+
+
+def test_the_solver_takes_an_iso8608_road(class_c_road):
+    result = qvm.simulate(LAJQI2012, class_c_road, 72, duration=2.0)
+    np.testing.assert_allclose(result.road, class_c_road.height_at(20.0 * result.timepts), rtol=0, atol=1e-15)
+    assert np.all(np.isfinite(result.states))
+
+
+BAD_ISO8608 = {
+    "unknown class": ({"level": "J"}, ["'class' must be an ISO 8608 class letter A, B", "'J'"]),
+    "zero gd": ({"level": 0.0}, ["'gd_n0' must be positive"]),
+    "negative gd": ({"level": -1e-4}, ["'gd_n0' must be positive"]),
+    "zero waviness": ({"waviness": 0.0}, ["'waviness' must be positive"]),
+    "waviness above 5": ({"waviness": 5.5}, ["'waviness' must lie in (0, 5]", "5.5"]),
+    "band decreasing": ({"band": (2.83, 0.011)}, ["'band' edges must increase", "[2.83, 0.011]"]),
+    "band zero": ({"band": (0.0, 2.83)}, ["'band' must be positive"]),
+    "float seed": ({"seed": 1.5}, ["'seed' must be a non-negative integer", "1.5"]),
+    "bool seed": ({"seed": True}, ["'seed' must be a non-negative integer"]),
+    "negative seed": ({"seed": -1}, ["'seed' must be a non-negative integer"]),
+    "zero length": ({"length": 0.0}, ["'length' must be positive"]),
+    "negative length": ({"length": -10.0}, ["'length' must be positive"]),
+    "too short": ({"length": 0.2}, ["holds no harmonic"]),
+}
+
+
+@pytest.mark.parametrize(("change", "parts"), list(BAD_ISO8608.values()), ids=list(BAD_ISO8608))
+def test_bad_iso8608_road_is_refused_naming_key_and_rule(change, parts):
+    arguments = {"level": "C", "length": 100.0, "seed": 1, "where": "roads.rough"} | change
+    level = arguments.pop("level")
+    with pytest.raises(RoadError) as error:
+        ISO8608Road(level, **arguments)
+    message = str(error.value)
+    assert message.startswith("roads.rough: ")
+    for part in parts:
+        assert part in message

@@ -1,4 +1,4 @@
-"""Road profiles, defined over distance and sampled in time for a speed.
+"""The road interface and the roads defined by formulas: the paper's cosine bumps, a sine in time.
 
 A vehicle at constant speed v sees z_r(t) = z(v t). Every profile also reports its
 *breakpoints*, the instants where the road or one of its first two derivatives is not
@@ -17,9 +17,7 @@ References
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -31,7 +29,6 @@ __all__ = [
     "Road",
     "CosineBumps",
     "SineInTime",
-    "SampledProfile",
     "RoadError",
     "paper_road",
 ]
@@ -200,130 +197,6 @@ class CosineBumps(Road):
         v = _speed_ms(speed_kmh)
         edges = np.array([e for b in self.bumps for e in (b.start, b.start + b.length)]) / v
         return edges[(edges > 0) & (edges < t_end)]
-
-    def traverse_time(self, speed_kmh=None):
-        return self.length / _speed_ms(speed_kmh)
-
-
-class SampledProfile(Road):
-    """A measured or generated profile: heights at distances, linear in between.
-
-    Before the first and after the last sample the road holds the end heights.
-
-    Parameters
-    ----------
-    distance : array_like, shape (n,)
-        Strictly increasing, n >= 2. [m]
-    height : array_like, shape (n,)
-        [m]
-    """
-
-    def __init__(self, distance, height, *, where="road profile"):
-        x = np.asarray(distance, dtype=float)
-        z = np.asarray(height, dtype=float)
-        if x.ndim != 1 or x.shape != z.shape:
-            raise RoadError(
-                f"{where}: distance and height must be 1-D of one length; got {x.shape} and {z.shape}"
-            )
-        if x.size < 2:
-            raise RoadError(f"{where}: needs at least 2 samples; got {x.size}")
-        for name, arr in (("distance", x), ("height", z)):
-            bad = np.flatnonzero(~np.isfinite(arr))
-            if bad.size:
-                raise RoadError(f"{where}: '{name}' must be finite; sample {bad[0]} is {float(arr[bad[0]])}")
-        steps = np.flatnonzero(np.diff(x) <= 0)
-        if steps.size:
-            i = steps[0]
-            raise RoadError(
-                f"{where}: 'distance' must be strictly increasing; sample {i + 1} ({x[i + 1]} m) "
-                f"does not exceed sample {i} ({x[i]} m)"
-            )
-        self.distance = x
-        self.height = z
-        self.length = float(x[-1])
-
-    def __repr__(self):
-        return f"SampledProfile(n={self.distance.size}, length={self.length} m)"
-
-    @classmethod
-    def from_csv(cls, path):
-        """Read a CSV with a header ``distance,height`` (metres, one sample a row).
-
-        Blank lines and lines starting with ``#`` are skipped. Every message names the file,
-        the row (its line in the file) and the column.
-        """
-        path = Path(path)
-        if not path.is_file():
-            raise RoadError(f"{path}: road file not found")
-        try:
-            text = path.read_text()
-        except UnicodeDecodeError:
-            raise RoadError(
-                f"{path}: not a text file; expected CSV with a header 'distance,height'"
-            ) from None
-        lines = [
-            (lineno, line)
-            for lineno, line in enumerate(text.splitlines(), start=1)
-            if line.strip() and not line.lstrip().startswith("#")
-        ]
-        if not lines:
-            raise RoadError(f"{path}: empty road file; expected a header 'distance,height'")
-        (header_lineno, header_line), body = lines[0], lines[1:]
-        header = [h.strip() for h in next(csv.reader([header_line]))]
-        if header != ["distance", "height"]:
-            if ";" in header_line or "\t" in header_line:
-                why = "; the fields must be separated by commas"
-            elif all(_is_number(h) for h in header):
-                why = "; the file has no header line"
-            else:
-                why = ""
-            raise RoadError(
-                f"{path}: row {header_lineno}: header must be 'distance,height' (metres); "
-                f"got {header_line.strip()!r}{why}"
-            )
-        distance, height, row_of = [], [], []
-        for lineno, line in body:
-            row = next(csv.reader([line]))
-            if len(row) != 2:
-                raise RoadError(
-                    f"{path}: row {lineno} has {len(row)} fields; expected 2 (distance,height): {line.strip()!r}"
-                )
-            values = []
-            for column, field_text in zip(("distance", "height"), row, strict=True):
-                try:
-                    value = float(field_text)
-                except ValueError:
-                    raise RoadError(
-                        f"{path}: row {lineno} is not numeric: {line.strip()!r}; "
-                        f"'{column}' = {field_text.strip()!r} is not a number of metres"
-                    ) from None
-                if not np.isfinite(value):
-                    raise RoadError(
-                        f"{path}: row {lineno}: '{column}' must be finite; sample {len(distance)} is {value}"
-                    )
-                values.append(value)
-            if distance and values[0] <= distance[-1]:
-                raise RoadError(
-                    f"{path}: 'distance' must be strictly increasing; sample {len(distance)} ({values[0]} m) "
-                    f"on row {lineno} does not exceed sample {len(distance) - 1} ({distance[-1]} m) on row {row_of[-1]}"
-                )
-            distance.append(values[0])
-            height.append(values[1])
-            row_of.append(lineno)
-        if not distance:
-            raise RoadError(
-                f"{path}: no samples below the header on row {header_lineno}; expected at least 2 rows distance,height"
-            )
-        if len(distance) < 2:
-            raise RoadError(f"{path}: needs at least 2 samples; got {len(distance)} (row {row_of[0]})")
-        return cls(distance, height, where=str(path))
-
-    def elevation(self, timepts, speed_kmh=None):
-        return np.interp(_speed_ms(speed_kmh) * np.asarray(timepts, dtype=float), self.distance, self.height)
-
-    def breakpoints(self, speed_kmh=None, t_end=np.inf):
-        t = self.distance / _speed_ms(speed_kmh)
-        return t[(t > 0) & (t < t_end)]
 
     def traverse_time(self, speed_kmh=None):
         return self.length / _speed_ms(speed_kmh)
