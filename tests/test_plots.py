@@ -12,6 +12,9 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
+from matplotlib.collections import LineCollection, PathCollection, PolyCollection  # noqa: E402
+from matplotlib.container import BarContainer, ErrorbarContainer  # noqa: E402
+from matplotlib.font_manager import FontProperties  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
 from qvm import plots  # noqa: E402
@@ -29,6 +32,9 @@ METRICS = (
 PNG = b"\x89PNG\r\n\x1a\n"
 TOL = 0.5  # [px] boxes that only touch do not overlap
 CLEAR = 0.05  # [in] space kept between a label and another axes
+# Drawn data against the table: the values are copied into the artists, or offset by one addition
+# (v - e, v + e, bar edges): one rounding of numbers of O(1), far below 1e-12 and far below a pixel.
+DATA_ATOL = 1e-12
 
 
 # --- hand-made tables, with wide tick labels (negative, five digits) ---------------------------
@@ -313,3 +319,168 @@ def test_st_comparison_figure(figures, tmp_path):
     (fig,) = figures
     assert len(fig.axes) == len(METRICS) * 2 * len(SPEEDS)
     assert fig.axes[0].get_title() == "10 km/h, linear tyre"
+
+
+# --- the data drawn ---------------------------------------------------------------------------
+# The Sobol figures draw with collections rather than ax.bar / ax.errorbar (see qvm.plots): these
+# tests read the bars, error bars, lines, markers and cells back and compare them with the table.
+
+
+def _legend(fig):
+    """The figure legend's handles by label."""
+    legend = fig.legends[0]
+    return dict(zip((t.get_text() for t in legend.get_texts()), legend.legend_handles, strict=True))
+
+
+def _bars(collection):
+    """Centre, bottom and top of each bar of a PolyCollection of ``(a, 0) (a, v) (b, v) (b, 0)``."""
+    corners = np.array([path.vertices[:4] for path in collection.get_paths()])
+    return corners[:, [0, 2], 0].mean(axis=1), corners[:, 0, 1], corners[:, 1, 1]
+
+
+def _error_bars(collection):
+    """Position, low and high end of each vertical segment, after checking the caps on both ends."""
+    segments = [np.asarray(s) for s in collection.get_segments() if len(s) == 2]
+    bars = [s for s in segments if s[0, 0] == s[1, 0]]
+    caps = np.array([(s[:, 0].mean(), s[0, 1]) for s in segments if s[0, 1] == s[1, 1]])
+    ends = np.array([(b[0, 0], y) for b in bars for y in b[:, 1]])
+    assert len(caps) == len(ends), "a cap on each end of each error bar"
+    distance = np.abs(ends[:, None, :] - caps[None, :, :]).max(axis=2).min(axis=1)
+    assert np.all(distance <= DATA_ATOL), "each cap centred on an end of an error bar"
+    return tuple(np.array([(b[0, 0], b[:, 1].min(), b[:, 1].max()) for b in bars]).T)
+
+
+def test_sobol_indices_figure_draws_the_table(figures, tmp_path):
+    table = _indices(np.random.default_rng(9))
+    table.loc[3, "ST_conf"] = np.nan  # an interval not computed: its bar is drawn, its error bar not
+    plots.sobol_indices_figure(table, tmp_path / "indices.png", title="t")
+    (fig,) = figures
+    names = list(PARAMETER_NAMES)
+    legend = _legend(fig)
+    for ax, metric in zip(fig.axes, METRICS, strict=True):
+        # bars grouped by parameter; in each group the speeds left to right
+        order = [(speed, name) for speed in SPEEDS for name in names]
+        expected = table[table["metric"] == metric].set_index(["speed_kmh", "parameter"]).loc[order]
+        group = np.array([names.index(name) for _, name in order])
+        bar_collections = [c for c in ax.collections if isinstance(c, PolyCollection)]
+        error_collections = [c for c in ax.collections if isinstance(c, LineCollection)]
+        for kind, bars, errors in zip(("S1", "ST"), bar_collections, error_collections, strict=True):
+            assert bars.get_hatch() == {"S1": None, "ST": "//"}[kind]
+            centre, bottom, top = _bars(bars)
+            np.testing.assert_allclose(
+                top, expected[kind], rtol=0, atol=DATA_ATOL, err_msg=f"{metric} {kind}"
+            )
+            assert not bottom.any(), "bars start at 0"
+            assert np.all(np.abs(centre - group) < 0.4), "each bar inside its parameter's group"
+            assert np.all(np.diff(centre.reshape(len(SPEEDS), -1), axis=0) > 0), "speeds left to right"
+            # error bars: value -/+ confidence half-width, on their bar; none where conf is NaN
+            value, conf = expected[kind].to_numpy(), expected[f"{kind}_conf"].to_numpy()
+            has_error = np.isfinite(conf)
+            x, low, high = _error_bars(errors)
+            np.testing.assert_allclose(x, centre[has_error], rtol=0, atol=DATA_ATOL)
+            np.testing.assert_allclose(low, (value - conf)[has_error], rtol=0, atol=DATA_ATOL)
+            np.testing.assert_allclose(high, (value + conf)[has_error], rtol=0, atol=DATA_ATOL)
+            # a bar has its speed's colour in the legend
+            legend_colors = [legend[f"{kind}, {speed:g} km/h"].get_facecolor() for speed in SPEEDS]
+            np.testing.assert_allclose(bars.get_facecolor(), np.repeat(legend_colors, len(names), axis=0))
+            # everything drawn is in view (the limits are set from the data, not autoscaled)
+            y0, y1 = ax.get_ylim()
+            assert y0 <= min(low.min(), top.min(), 0.0) and max(high.max(), top.max()) <= y1
+    assert len(_error_bars(error_collections[1])[0]) == len(order)  # the NaN was in the first panel only
+
+
+def test_sobol_s2_figure_draws_the_table(figures, tmp_path):
+    table = _indices_s2(np.random.default_rng(10))
+    plots.sobol_s2_figure(table, tmp_path / "s2.png", title="t")
+    (fig,) = figures
+    names = list(PARAMETER_NAMES)
+    font = FontProperties(size=7)
+    panels = iter(fig.axes[:-1])  # the last axes is the colour bar
+    for metric in METRICS:
+        for speed in SPEEDS:
+            ax = next(panels)
+            expected = table[(table["metric"] == metric) & (table["speed_kmh"] == speed)]
+            rows = expected["parameter_i"].map(names.index).to_numpy()
+            cols = expected["parameter_j"].map(names.index).to_numpy()
+            grid = np.full((len(names), len(names)), np.nan)
+            grid[rows, cols] = expected["S2"]
+            (image,) = ax.images
+            np.testing.assert_allclose(image.get_array().filled(np.nan), grid, rtol=0, atol=DATA_ATOL)
+            # each cell's text is its S2 to two decimals: the outline of that text, at that cell
+            (labels,) = [c for c in ax.collections if isinstance(c, PathCollection)]
+            cells = dict(zip(map(tuple, labels.get_offsets().astype(int)), labels.get_paths(), strict=True))
+            for row, col, value in zip(rows, cols, expected["S2"], strict=True):
+                outline = plots._centred_text_path(f"{value:.2f}", font)  # the same cached computation
+                np.testing.assert_array_equal(cells[(col, row)].vertices, outline.vertices)
+    vmax = max(0.05, np.abs(table["S2"]).max())  # colour scale symmetric about 0
+    assert fig.axes[-1].get_ylim() == pytest.approx((-vmax, vmax))
+
+
+def test_sobol_convergence_figure_draws_the_table(figures, tmp_path):
+    table = _convergence(np.random.default_rng(11))
+    plots.sobol_convergence_figure(table, tmp_path / "convergence.png", title="t")
+    (fig,) = figures
+    legend = _legend(fig)
+    panels = iter(fig.axes)
+    for metric in METRICS:
+        for speed in SPEEDS:
+            ax = next(panels)
+            g = table[(table["metric"] == metric) & (table["speed_kmh"] == speed)]
+            markers = [c for c in ax.collections if isinstance(c, PathCollection)]
+            if g["ST"].isna().all():  # the undefined panel: nothing to mark
+                assert not markers
+                continue
+            # in data coordinates: the ST lines with their error bars (solid), the S1 lines (dotted);
+            # the grid lines are in axes coordinates
+            solid, dotted = [c for c in ax.collections if c.get_transform() is ax.transData]
+            lines = [(np.asarray(s), color) for s, color in zip(*_segments_and_colors(solid), strict=True)]
+            lines = [(s, color) for s, color in lines if len(s) > 2]
+            s1_lines = zip(*_segments_and_colors(dotted), strict=True)
+            points = []
+            for (name, p), (st_line, color), (s1_line, s1_color) in zip(
+                g.groupby("parameter", sort=False), lines, s1_lines, strict=True
+            ):
+                p = p.sort_values("n_base")
+                n = np.log2(p["n_base"].to_numpy(float))  # x: log2 N on a linear axis
+                np.testing.assert_allclose(st_line, np.c_[n, p["ST"]], rtol=0, atol=DATA_ATOL, err_msg=name)
+                np.testing.assert_allclose(s1_line, np.c_[n, p["S1"]], rtol=0, atol=DATA_ATOL, err_msg=name)
+                # both lines in the parameter's colour in the legend
+                legend_color = np.asarray(legend[f"ST {name}"].get_color())[0]
+                np.testing.assert_allclose([color, s1_color], [legend_color] * 2, err_msg=name)
+                points += list(zip(n, p["ST"], p["ST_conf"], strict=True))
+            n, st, conf = np.array(points).T
+            x, low, high = _error_bars(solid)
+            np.testing.assert_allclose(x, n, rtol=0, atol=DATA_ATOL)
+            np.testing.assert_allclose(low, st - conf, rtol=0, atol=DATA_ATOL)
+            np.testing.assert_allclose(high, st + conf, rtol=0, atol=DATA_ATOL)
+            np.testing.assert_allclose(markers[0].get_offsets(), np.c_[n, st], rtol=0, atol=DATA_ATOL)
+            y0, y1 = ax.get_ylim()
+            assert y0 <= low.min() and high.max() <= y1, "everything drawn is in view"
+
+
+def _segments_and_colors(collection):
+    segments = collection.get_segments()
+    return segments, np.broadcast_to(collection.get_colors(), (len(segments), 4))
+
+
+def test_st_comparison_figure_draws_the_tables(figures, tmp_path):
+    a = _indices(np.random.default_rng(12))
+    b = a.assign(ST=a["ST"] * 0.9, ST_conf=a["ST_conf"] * 0.5)
+    plots.st_comparison_figure(a, b, tmp_path / "st.png", labels=("a", "b"), title="t")
+    (fig,) = figures
+    panels = iter(fig.axes)
+    for metric in METRICS:
+        for speed in SPEEDS:
+            ax = next(panels)
+            bars = [c for c in ax.containers if isinstance(c, BarContainer)]
+            error_bars = [c for c in ax.containers if isinstance(c, ErrorbarContainer)]
+            for run, container, errors in zip((a, b), bars, error_bars, strict=True):
+                expected = run[(run["metric"] == metric) & (run["speed_kmh"] == speed)]
+                expected = expected.set_index("parameter").loc[list(PARAMETER_NAMES)]
+                heights = [bar.get_height() for bar in container]
+                np.testing.assert_allclose(heights, expected["ST"], rtol=0, atol=DATA_ATOL)
+                (vertical,) = errors.lines[2]
+                ends = np.array([np.asarray(s)[:, 1] for s in vertical.get_segments()])
+                low, high = expected["ST"] - expected["ST_conf"], expected["ST"] + expected["ST_conf"]
+                np.testing.assert_allclose(ends.min(axis=1), low, rtol=0, atol=DATA_ATOL)
+                np.testing.assert_allclose(ends.max(axis=1), high, rtol=0, atol=DATA_ATOL)
