@@ -212,6 +212,41 @@ def test_flat_differences_reports_exactly_the_keys_that_differ():
     assert runs.flat_differences(a, a) == []
 
 
+def test_the_snakemake_internals_of_tracking_smk_exist():
+    """workflow/rules/tracking.smk reads these; its header says why no public interface does.
+
+    An upgrade of Snakemake that drops one fails here by name, before the end-to-end runs
+    below would show it as a missing manifest or missing stage timings.
+    """
+    import inspect
+
+    import snakemake.api  # noqa: F401  (first: snakemake.workflow and snakemake.dag import each other)
+    from snakemake.dag import DAG
+    from snakemake.jobs import Job
+    from snakemake.persistence import MetadataRecord, PersistenceBase
+    from snakemake.workflow import Workflow
+    from snakemake_interface_executor_plugins.jobs import JobExecutorInterface, SingleJobExecutorInterface
+    from snakemake_interface_scheduler_plugins.interfaces.dag import DAGSchedulerInterface
+
+    version = importlib.metadata.version("snakemake")
+    # read through public plugin interfaces: DAG.needrun_jobs(), a job's output, benchmark, rule
+    assert issubclass(DAG, DAGSchedulerInterface) and "needrun_jobs" in vars(DAGSchedulerInterface)
+    assert issubclass(Job, JobExecutorInterface) and issubclass(Job, SingleJobExecutorInterface)
+    # internals
+    for name in ("dag", "persistence", "touch", "basedir"):
+        assert isinstance(inspect.getattr_static(Workflow, name, None), property), (
+            f"snakemake {version}: Workflow.{name}"
+        )
+    assert "self.configfiles =" in inspect.getsource(Workflow), f"snakemake {version}: workflow.configfiles"
+    assert isinstance(inspect.getattr_static(DAG, "jobs", None), property), f"snakemake {version}: DAG.jobs"
+    assert "self.targetjobs =" in inspect.getsource(DAG), f"snakemake {version}: DAG.targetjobs"
+    assert "wildcards_dict" in Job.__slots__, f"snakemake {version}: Job.wildcards_dict"
+    assert callable(PersistenceBase.metadata), f"snakemake {version}: Persistence.metadata"
+    assert {"starttime", "endtime"} <= set(MetadataRecord.model_fields), (
+        f"snakemake {version}: MetadataRecord"
+    )
+
+
 def test_no_runs_lists_nothing_and_writes_nothing(tmp_path, capsys):
     assert main(["runs", "--results", str(tmp_path / "results")]) == 0
     assert "no runs found" in capsys.readouterr().out and not (tmp_path / "results").exists()

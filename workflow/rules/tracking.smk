@@ -1,8 +1,33 @@
-# Run tracking (qvm.runs). The handlers in the Snakefile call these two functions:
-# results/<study>/run.json is written as "running" when a run with jobs for this study starts,
-# and replaced at its end ("complete", "partial", "incomplete" or "failed"); a copy of every
-# finished manifest stays in results/<study>/runs/<run id>.json. Only the Snakemake side lives
-# here (which jobs, which files, which times); what goes into a manifest is qvm.runs'.
+# Run tracking (qvm.runs). The Snakefile's onstart/onsuccess/onerror handlers call these two
+# functions: results/<study>/run.json is written as "running" when a run with jobs for this
+# study starts, and replaced at its end ("complete", "partial", "incomplete" or "failed"); a
+# copy of every finished manifest stays in results/<study>/runs/<run id>.json. Only the
+# Snakemake side lives here (which jobs, which files, which times); what goes into a manifest
+# is qvm.runs'.
+#
+# How the handlers learn about the run (docs/design.md, section 6). The handlers are
+# Snakemake's documented hooks; the jobs are read through members of Snakemake's public plugin
+# interfaces where those have them (DAGSchedulerInterface.needrun_jobs(); a job's output,
+# benchmark and rule.name of JobExecutorInterface / SingleJobExecutorInterface). The rest has no
+# public interface in Snakemake 9.x, so these internal reads stay, here and nowhere else, and
+# tests/test_tracking.py pins each of them (test_the_snakemake_internals_of_tracking_smk_exist,
+# and the manifests of the end-to-end runs):
+#   workflow.dag           the DAG object; Snakemake gives a handler no other way to reach it
+#                          (snakemake/snakemake#1884, open)
+#   dag.targetjobs         the jobs asked for: whether the run is for the whole study ("all")
+#   dag.jobs               every job of the DAG, up to date or not: a complete manifest lists
+#                          the outputs of the jobs that did not have to run too
+#   job.wildcards_dict     the job's name in the manifest (rule[wildcards])
+#   workflow.persistence   .metadata(file).starttime/endtime: when a job without a benchmark
+#                          table ran (benchmark tables, where rules have them, give the times)
+#   workflow.touch         --touch runs no job: nothing to record
+#   workflow.configfiles   the config files this run read
+# Not used, and why: a logger plugin (snakemake-interface-logger-plugins) sees only the jobs
+# that run, not the up-to-date ones nor the resolved config, must be a separate top-level
+# module (snakemake_logger_plugin_<name>) and is on only with --logger, so a run without the
+# flag would go unrecorded; --summary/--detailed-summary list every output of the DAG but as
+# text from a second Snakemake process that builds the DAG again; --list-untracked answers
+# for the whole working directory, where `qvm runs verify` answers for a run's study folder.
 from collections import Counter
 
 import qvm.runs
@@ -40,12 +65,11 @@ def _metadata(job):
 
 
 def _job_record(job):
-    outputs = [str(f) for f in job.output]
     meta = _metadata(job)
     return {
         "rule": job.rule.name,
         "name": _job_name(job),
-        "outputs": outputs,
+        "outputs": [str(f) for f in job.output],
         "benchmark": str(job.benchmark) if job.benchmark else None,
         "ran": _job_name(job) in TRACKING["needrun"],
         "starttime": getattr(meta, "starttime", None),
