@@ -7,6 +7,8 @@ The chunk-size test in-process drives the Sobol stage's functions directly with 
 48 and all 192 samples, for both tyre models, at no Snakemake cost.
 """
 
+import ast
+import importlib
 from pathlib import Path
 
 import numpy as np
@@ -77,15 +79,25 @@ def test_chunk_size_changes_nothing_in_the_sobol_stage(tmp_path, tire):
             )
 
 
+def _resource_model():
+    """The chunk memory model and its names: qvm.resources, or qvm.study until that module lands."""
+    try:
+        model = importlib.import_module("qvm.resources")
+        return model, model.LANES, model.SERIES_BYTES_PER_POINT
+    except ModuleNotFoundError:
+        return study, study._LANES, study._SERIES_BYTES_PER_POINT
+
+
 def test_series_batches_change_nothing_and_bound_the_batch(tmp_path, monkeypatch):
     """A chunk simulated and written a batch at a time equals the chunk in one batch."""
     import pyarrow.parquet as pq
 
+    model, _, bytes_per_point = _resource_model()
     (tmp_path / "whole").mkdir()
     whole = _sobol_stage(tmp_path / "whole", "liftoff", 192)
     runs = 64  # lanes of 32: 192 samples in 3 row groups
-    monkeypatch.setattr(study, "SERIES_BATCH_BYTES", runs * 151 * study._SERIES_BYTES_PER_POINT)
-    assert study.series_batch_runs(151) == runs
+    monkeypatch.setattr(model, "SERIES_BATCH_BYTES", runs * 151 * bytes_per_point)
+    assert model.series_batch_runs(151) == runs
     (tmp_path / "batched").mkdir()
     batched = _sobol_stage(tmp_path / "batched", "liftoff", 192)
     part = tmp_path / "batched" / "series" / "part-0000.parquet"
@@ -102,14 +114,26 @@ def test_a_metrics_only_chunk_writes_metrics_and_an_empty_series_part(tmp_path):
     assert len(read_table(metrics)) == 100 and read_table(series).empty
 
 
-def test_series_batch_is_whole_lanes_within_the_budget():
-    from qvm.solve import LANES
+def _imports_lanes_from_the_layout(module) -> bool:
+    """Whether a module takes LANES from qvm.solve.layout (an import, not a copy of the number)."""
+    tree = ast.parse(Path(module.__file__).read_text())
+    return any(
+        isinstance(node, ast.ImportFrom)
+        and (node.module, node.level) in (("solve.layout", 1), ("qvm.solve.layout", 0))
+        and "LANES" in [alias.name for alias in node.names]
+        for node in ast.walk(tree)
+    )
 
-    assert study._LANES == LANES  # written out in qvm.study so that it needs no numba
+
+def test_series_batch_is_whole_lanes_within_the_budget():
+    from qvm.solve import layout  # the kernel's lane count, importable without numba
+
+    model, lanes, bytes_per_point = _resource_model()
+    assert lanes == layout.LANES and _imports_lanes_from_the_layout(model), model.__name__
     for points in (2, 151, 601, 12001, 10**7):
-        runs = study.series_batch_runs(points)
-        assert runs % LANES == 0 and runs >= LANES
-        assert runs == LANES or runs * points * study._SERIES_BYTES_PER_POINT <= study.SERIES_BATCH_BYTES
+        runs = model.series_batch_runs(points)
+        assert runs % lanes == 0 and runs >= lanes
+        assert runs == lanes or runs * points * bytes_per_point <= model.SERIES_BATCH_BYTES
 
 
 # --- through Snakemake ----------------------------------------------------------------------
