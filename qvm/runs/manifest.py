@@ -61,6 +61,23 @@ def _write(manifest: dict) -> None:
     write_json(manifest, study_dir / MANIFEST_NAME)
 
 
+def _made_of(config: dict, configfiles, workflow_dir) -> dict:
+    """The sections of a manifest that say what the run is made of (:mod:`qvm.runs.provenance`)."""
+    return {
+        "config": config,
+        "config_sha256": config_sha256(config),
+        "configfiles": [
+            {"path": _relative(p), "sha256": file_sha256(p) if Path(p).is_file() else None}
+            for p in configfiles
+        ],
+        "vehicle": provenance.vehicle(config["vehicle"]),
+        "sampling": provenance.sampling(config),
+        "code": provenance.code(workflow_dir),
+        "versions": provenance.versions(),
+        "host": provenance.host(),
+    }
+
+
 def start_run(
     config: dict,
     *,
@@ -109,17 +126,7 @@ def start_run(
         "finished": None,
         "wall_time_s": None,
         "results_dir": str(Path(results_dir) / config["study"]),
-        "config": config,
-        "config_sha256": config_sha256(config),
-        "configfiles": [
-            {"path": _relative(p), "sha256": file_sha256(p) if Path(p).is_file() else None}
-            for p in configfiles
-        ],
-        "vehicle": provenance.vehicle(config["vehicle"]),
-        "sampling": provenance.sampling(config),
-        "code": provenance.code(workflow_dir),
-        "versions": provenance.versions(),
-        "host": provenance.host(),
+        **_made_of(config, configfiles, workflow_dir),
         "invocation": {
             "argv": list(sys.argv if argv is None else argv),
             "targets": sorted(set(targets)),
