@@ -1,29 +1,33 @@
-"""The ``qvm`` command line.
+"""The ``qvm`` command line (docs/design.md, section 2).
 
 ``qvm simulate``
-    One vehicle over one road at one or more speeds: writes the time series of DESIGN.md
-    section 2 to Parquet and prints the metrics.
+    One vehicle over one road at one or more speeds: writes the time series to Parquet and
+    prints the metrics, as a table or (``--json``) as JSON.
+``qvm check CONFIG``
+    Validates a study config and its vehicle file and prints the resolved config.
+``qvm runs``
+    Lists, compares and verifies tracked workflow runs (:mod:`qvm.runs`).
+
+Errors go to stderr with the file, the key and the rule, and exit with status 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 import numpy as np
+import yaml
 
 from . import road as roads
+from . import schemas
 from .columns import METRIC_UNITS
+from .config import find_vehicle, load_config
 from .parameters import LAJQI2012, VehicleFileError, load_vehicle
 from .road import RoadError
-from .solve import simulate
 
 __all__ = ["main"]
-
-# defaults of config/config.yaml (the paper's study); tests keep the two in step
-DEFAULT_DT = 1e-3  # [s]
-DEFAULT_DURATION = 12.0  # [s]
-DEFAULT_SPEEDS_KMH = (10.0, 20.0, 40.0)
 
 
 def _simulate_command(args) -> int:
@@ -34,7 +38,7 @@ def _simulate_command(args) -> int:
         road = roads.SineInTime(amplitude=args.sine[0], omega=args.sine[1])
     else:
         road = roads.paper_road()
-    speeds = args.speed or list(DEFAULT_SPEEDS_KMH)
+    speeds = args.speed or schemas.default("config", "speeds_kmh")
     if isinstance(road, roads.SineInTime):
         speeds = [None]
     if args.out and len(speeds) > 1 and "{speed}" not in args.out:
@@ -44,6 +48,8 @@ def _simulate_command(args) -> int:
     for speed in speeds:
         if speed is not None and not (np.isfinite(speed) and speed > 0):
             raise RoadError(f"--speed must be positive; got {speed} km/h")
+    from .solve import simulate  # numba only for the command that simulates
+
     rows = []
     for speed in speeds:
         result = simulate(
@@ -64,11 +70,19 @@ def _simulate_command(args) -> int:
             write_table(frame, path, metadata={"vehicle": spec.name, "road": repr(road), "speed_kmh": speed})
             print(f"wrote {path}", file=sys.stderr)
         rows.append((speed, {name: float(v[0]) for name, v in result.metrics.items()}))
-    _print_metrics(spec.name, rows)
+    if args.json:
+        print(
+            json.dumps(
+                [{"speed_kmh": speed, **{m: values[m] for m in METRIC_UNITS}} for speed, values in rows]
+            )
+        )
+    else:
+        _print_metrics(spec.name, rows)
     return 0
 
 
 def _print_metrics(name, rows):
+    """The metrics as a table: a row per speed, a column per metric with its unit."""
     print(f"{name}")
     header = f"{'speed [km/h]':>14}" + "".join(f"{m:>22}" for m in METRIC_UNITS)
     units = f"{'':>14}" + "".join(f"{'[' + u + ']':>22}" for u in METRIC_UNITS.values())
@@ -142,12 +156,33 @@ def _add_runs_parser(subparsers) -> None:
     verify.set_defaults(func=_runs_verify_command)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="qvm", description="Quarter-vehicle suspension simulation.")
-    sub = parser.add_subparsers(dest="command", required=True)
-    sim = sub.add_parser("simulate", help="simulate one vehicle on one road and print its metrics")
+def _check_command(args) -> int:
+    config = load_config(args.config)
+    print(f"# {args.config}: valid; vehicle file {find_vehicle(config['vehicle'], args.config)}")
+    print(yaml.safe_dump(config, sort_keys=False), end="")
+    return 0
+
+
+def _add_check_parser(subparsers) -> None:
+    check = subparsers.add_parser(
+        "check",
+        help="validate a study config and its vehicle file; print the resolved config",
+        description="Validate a study config (qvm/schemas/config.schema.yaml, then the cross-key rules) "
+        "and its vehicle file (qvm/schemas/vehicle.schema.yaml), and print the config with the "
+        "schema's defaults filled in as YAML. A relative 'vehicle' path is looked up in the working "
+        "directory first and, if absent there, in the config file's folder and each of its parents "
+        "(the project root, where Snakemake runs, for config/config.yaml). Exits 0 if valid, else "
+        "prints the file, the key and the rule broken to stderr and exits 2.",
+    )
+    check.add_argument("config", help="study config file (YAML), e.g. config/config.yaml")
+    check.set_defaults(func=_check_command)
+
+
+def _add_simulate_parser(subparsers) -> None:
+    sim = subparsers.add_parser("simulate", help="simulate one vehicle on one road and print its metrics")
     sim.add_argument("--vehicle", help="vehicle file (YAML); default: the paper's Table 1 vehicle")
-    sim.add_argument("--speed", type=float, nargs="+", help="speed(s) [km/h]; default: 10 20 40")
+    speeds = " ".join(f"{v:g}" for v in schemas.default("config", "speeds_kmh"))
+    sim.add_argument("--speed", type=float, nargs="+", help=f"speed(s) [km/h]; default: {speeds}")
     sim.add_argument(
         "--out", help="Parquet file for the time series; '{speed}' in the name for several speeds"
     )
@@ -162,12 +197,11 @@ def build_parser() -> argparse.ArgumentParser:
         metavar=("AMPLITUDE", "OMEGA"),
         help="sine road in time, z_r = AMPLITUDE sin(OMEGA t) [m, rad/s]",
     )
-    sim.add_argument("--dt", type=float, default=DEFAULT_DT, help=f"time step [s] (default {DEFAULT_DT})")
+    # the defaults of a study config (qvm/schemas/config.schema.yaml): the paper's study
+    dt, duration = (schemas.default("config", "simulation", key) for key in ("dt", "duration"))
+    sim.add_argument("--dt", type=float, default=dt, help=f"time step [s] (default {dt:g})")
     sim.add_argument(
-        "--duration",
-        type=float,
-        default=DEFAULT_DURATION,
-        help=f"simulated time [s] (default {DEFAULT_DURATION})",
+        "--duration", type=float, default=duration, help=f"simulated time [s] (default {duration:g})"
     )
     sim.add_argument(
         "--method",
@@ -175,13 +209,26 @@ def build_parser() -> argparse.ArgumentParser:
         help="auto (default: exact for the linear model, events otherwise), exact, events, rk4, "
         "or a solve_ivp method such as DOP853",
     )
+    tires = schemas.load("config")["properties"]["tire_models"]["items"]["enum"]
     sim.add_argument(
         "--tire",
-        choices=("linear", "liftoff"),
-        default="linear",
+        choices=tires,
+        default=tires[0],  # the schema lists the paper's first
         help="tyre contact: linear (the paper; pulls when f_z < 0) or liftoff (pushes only)",
     )
+    sim.add_argument(
+        "--json",
+        action="store_true",
+        help="print the metrics as JSON: a list with one object per speed, keys speed_kmh and every metric",
+    )
     sim.set_defaults(func=_simulate_command)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="qvm", description="Quarter-vehicle suspension simulation.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    _add_simulate_parser(sub)
+    _add_check_parser(sub)
     _add_runs_parser(sub)  # qvm runs [compare A B | verify RUN]
     return parser
 
@@ -191,7 +238,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except (VehicleFileError, RoadError, ValueError, KeyError) as exc:
+    except (VehicleFileError, RoadError, ValueError, KeyError, OSError) as exc:
         print(f"qvm {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

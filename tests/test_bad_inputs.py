@@ -141,7 +141,12 @@ VEHICLE_ERRORS = {
         "'ranges.k_s' = [60000, 120000]",
         "must contain the reference parameters.k_s",
     ],
-    "range_not_a_pair": ["'ranges.m_s'", "must hold exactly 2 items", "pair [lower, upper]", "[200, 300, 350]"],
+    "range_not_a_pair": [
+        "'ranges.m_s'",
+        "must hold exactly 2 items",
+        "pair [lower, upper]",
+        "[200, 300, 350]",
+    ],
     "negative_range_limit": ["'ranges.m_u[0]'", "expected a value > 0 in kg", "-30"],
     "nan_range_limit": ["'ranges.c_d[1]'", "must be finite", "nan"],
     "mixed_units": ["'ranges.k_s' = [35000, 120000]", "must contain the reference parameters.k_s = 55.227"],
@@ -228,6 +233,18 @@ def test_bad_config_is_refused(monkeypatch, stem):
     path = f"tests/data/bad/config/{stem}.yaml"
     with pytest.raises(ConfigError, match=_message(path, *CONFIG_ERRORS[stem])):
         load_config(path)
+
+
+@pytest.mark.parametrize("stem", list(CONFIG_ERRORS))
+def test_bad_config_through_qvm_check(monkeypatch, capsys, stem):
+    monkeypatch.chdir(ROOT)
+    path = f"tests/data/bad/config/{stem}.yaml"
+    assert main(["check", path]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.startswith(f"qvm check: error: {path}")
+    for part in CONFIG_ERRORS[stem]:
+        assert str(part) in captured.err
 
 
 @pytest.mark.parametrize("stem", list(VEHICLE_ERRORS))

@@ -1,16 +1,29 @@
-"""The ``qvm`` command line: ``qvm simulate``."""
+"""The ``qvm`` command line: ``qvm simulate`` (table and ``--json``), ``qvm check``, and both
+from a wheel installed outside the repository."""
+
+import json
+import os
+import subprocess
+import sys
+import tomllib
+from importlib import metadata
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
+from packaging.requirements import Requirement
 
-from qvm.cli import main
+from qvm import schemas
+from qvm.cli import build_parser, main
+from qvm.columns import METRIC_UNITS
 from qvm.outputs import METRIC_NAMES
 from qvm.parameters import LAJQI2012
 from qvm.road import SineInTime, paper_road
 from qvm.solve import simulate
 from qvm.store import read_table, read_units
 
-# DESIGN.md section 2, in order
+# docs/design.md, section 2, in order
 DESIGN_COLUMNS = ["t", "z_r", "z_u", "z_s", "v_u", "v_s", "a_u", "a_s", "f_tire", "f_z", "travel"]
 PRINTED_RTOL = 1e-5  # the table prints 6 significant digits
 
@@ -138,14 +151,156 @@ def test_road_and_sine_are_exclusive(capsys):
 
 
 def test_the_workflow_and_table_jobs_import_without_numba():
-    # the Snakefile imports these and so do the jobs that only read tables or draw figures;
-    # numba and its start-up belong to the jobs that simulate
-    import subprocess
-    import sys
-
+    # the Snakefile imports these and so do the jobs that only read tables or draw figures, and
+    # qvm check and qvm runs; numba and its start-up belong to the jobs that simulate
     code = (
-        "import sys, qvm, qvm.config, qvm.study, qvm.store, qvm.tracking, qvm.plots, qvm.sensitivity;"
+        "import sys, qvm, qvm.config, qvm.study, qvm.store, qvm.runs, qvm.plots, qvm.sensitivity, qvm.cli;"
         "print('numba' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_json_prints_one_object_per_speed_with_every_metric(capsys):
+    assert main(["simulate", "--speed", "10", "40", "--duration", "6", "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert [row["speed_kmh"] for row in printed] == [10, 40]
+    for row in printed:
+        assert list(row) == ["speed_kmh", *METRIC_UNITS]
+        expected = simulate(LAJQI2012, paper_road(), row["speed_kmh"], dt=1e-3, duration=6.0)
+        for name in METRIC_UNITS:
+            # the same computation, and JSON writes a float's shortest repr, which reads back to
+            # the same double: equal, not close
+            assert row[name] == float(expected.metrics[name][0]), name
+
+
+def test_simulate_defaults_are_the_schemas():
+    args = build_parser().parse_args(["simulate"])
+    assert args.dt == schemas.default("config", "simulation", "dt")
+    assert args.duration == schemas.default("config", "simulation", "duration")
+    assert args.tire == "linear"  # the paper's tyre
+    assert (
+        args.speed is None
+    )  # then the schema's speeds_kmh: test_simulate_without_out_prints_all_three_speeds
+
+
+# --- qvm check ------------------------------------------------------------------------------
+
+
+def test_check_prints_the_config_with_the_schemas_defaults(repo_root, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)  # an empty folder: the vehicle is found from the config's folder up
+    config = repo_root / ".test" / "config.yaml"
+    assert main(["check", str(config)]) == 0
+    captured = capsys.readouterr()
+    resolved = yaml.safe_load(captured.out)
+    written = yaml.safe_load(config.read_text())
+    assert "tire_models" not in written and "bootstrap_seed" not in written["sobol"]
+    assert resolved["tire_models"] == schemas.default("config", "tire_models")
+    assert resolved["sobol"]["bootstrap_seed"] == 8608
+    assert resolved["sobol"]["n_base"] == written["sobol"]["n_base"]
+    assert resolved["vehicle"] == written["vehicle"]  # as the file wrote it
+    assert str(repo_root / written["vehicle"]) in captured.out.splitlines()[0]
+    assert captured.err == ""
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_check_finds_the_vehicle_in_the_working_directory_first(repo_root, tmp_path, monkeypatch, capsys):
+    local = tmp_path / "config" / "vehicles" / "lajqi2012.yaml"
+    local.parent.mkdir(parents=True)
+    local.write_text((repo_root / "config" / "vehicles" / "passenger_car.yaml").read_text())
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", str(repo_root / "config" / "config.yaml")]) == 0
+    assert "vehicle file config/vehicles/lajqi2012.yaml" in capsys.readouterr().out
+
+
+CHECK_REFUSES = {
+    "bad study name": ("study: ../x\nvehicle: {vehicle}\n", ["key 'study'", "'../x' does not match"]),
+    "bad vehicle": (
+        "study: x\nvehicle: {bad}\n",
+        ["key 'vehicle'", "negative_mass.yaml", "'parameters.m_s' must be > 0", "in kg", "-295"],
+    ),
+    "vehicle not found": (
+        "study: x\nvehicle: config/vehicles/none.yaml\n",
+        ["key 'vehicle'", "config/vehicles/none.yaml: vehicle file not found", "its parents"],
+    ),
+    "bad dt": ("study: x\nvehicle: {vehicle}\nsimulation: {{dt: .nan}}\n", ["'simulation.dt' = nan"]),
+}
+
+
+@pytest.mark.parametrize(("text", "parts"), list(CHECK_REFUSES.values()), ids=list(CHECK_REFUSES))
+def test_check_refuses_naming_the_file_and_key(
+    repo_root, data_dir, tmp_path, monkeypatch, capsys, text, parts
+):
+    monkeypatch.chdir(tmp_path)
+    config = tmp_path / "study.yaml"
+    vehicle = repo_root / "config" / "vehicles" / "lajqi2012.yaml"
+    config.write_text(text.format(vehicle=vehicle, bad=data_dir / "bad" / "vehicle" / "negative_mass.yaml"))
+    assert main(["check", str(config)]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert captured.err.startswith(f"qvm check: error: {config}: ")
+    assert "Traceback" not in captured.err
+    for part in parts:
+        assert part in captured.err
+
+
+# --- from a wheel, outside the repository ---------------------------------------------------
+
+
+def _build_wheel(repo_root, out):
+    """Build the wheel offline with the installed setuptools if it meets pyproject's build
+    requirement, else in pip's isolated build environment (which downloads setuptools)."""
+    requires = tomllib.loads((repo_root / "pyproject.toml").read_text())["build-system"]["requires"]
+    offline = all(Requirement(r).specifier.contains(metadata.version(Requirement(r).name)) for r in requires)
+    isolation = ["--no-build-isolation"] if offline else []
+    command = [
+        sys.executable,
+        "-m",
+        "pip",
+        "wheel",
+        "-q",
+        "--no-deps",
+        *isolation,
+        "-w",
+        str(out),
+        str(repo_root),
+    ]
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=600)
+    if proc.returncode != 0 and not offline:
+        pytest.skip(f"{requires} is needed to build the wheel and could not be fetched: {proc.stderr[-500:]}")
+    assert proc.returncode == 0, proc.stderr
+    return next(out.glob("qvm-*.whl"))
+
+
+@pytest.mark.slow
+def test_check_and_json_from_an_installed_wheel(repo_root, tmp_path):
+    wheel = _build_wheel(repo_root, tmp_path / "dist")
+    target = tmp_path / "site"
+    subprocess.run(
+        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(wheel)],
+        check=True,
+        timeout=600,
+    )
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    env = {**os.environ, "PYTHONPATH": str(target)}
+
+    def run(*argv):
+        code = f"import sys, qvm; from qvm.cli import main; print(qvm.__file__, file=sys.stderr); sys.exit(main({list(argv)!r}))"
+        return subprocess.run(
+            [sys.executable, "-c", code], cwd=empty, env=env, capture_output=True, text=True
+        )
+
+    check = run("check", str(repo_root / "config" / "config.yaml"))
+    assert check.returncode == 0, check.stderr
+    assert Path(check.stderr.splitlines()[0]).is_relative_to(target)  # not the checkout's qvm
+    assert (target / "qvm" / "schemas" / "config.schema.yaml").is_file()
+    assert (target / "qvm" / "schemas" / "vehicle.schema.yaml").is_file()
+    assert yaml.safe_load(check.stdout)["study"] == "lajqi2012"
+    (empty / "bad.yaml").write_text("study: ../x\nvehicle: config/vehicles/lajqi2012.yaml\n")
+    bad = run("check", "bad.yaml")
+    assert bad.returncode == 2 and "key 'study'" in bad.stderr and "Traceback" not in bad.stderr
+    simulated = run("simulate", "--speed", "10", "--json")
+    assert simulated.returncode == 0, simulated.stderr
+    assert list(json.loads(simulated.stdout)[0]) == ["speed_kmh", *METRIC_UNITS]
+    assert list(empty.iterdir()) == [empty / "bad.yaml"]

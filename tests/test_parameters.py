@@ -1,15 +1,20 @@
 """qvm.parameters: the paper's data, vehicle files and their validation."""
 
+import re
+
 import numpy as np
 import pytest
 
+from qvm import schemas
 from qvm.parameters import (
     LAJQI2012,
     PARAMETER_NAMES,
+    PARAMETER_UNITS,
     Vehicle,
     VehicleFileError,
     as_batch,
     load_vehicle,
+    vehicle_from_mapping,
 )
 
 # Table 1 and Table 3 of the paper, typed in again here (SI units)
@@ -179,3 +184,49 @@ def test_vehicle_file_reads_exponent_floats_the_yaml_1_2_way(tmp_path):
     spec = load_vehicle(path)
     assert spec.parameters.k_t == 201441.0
     assert spec.suspension.bump_stop.stiffness == 2.0e5 and spec.suspension.bump_stop.cubic == 1e7
+
+
+def _numbers(schema, key=""):
+    """(key, sub-schema) of every number in a schema, through properties, items and $defs."""
+    if schema.get("type") in ("number", "integer"):
+        yield key, schema
+    for name, sub in {**schema.get("properties", {}), **schema.get("$defs", {})}.items():
+        yield from _numbers(sub, f"{key}.{name}".lstrip("."))
+    if isinstance(schema.get("items"), dict):
+        yield from _numbers(schema["items"], f"{key}[]")
+
+
+@pytest.mark.parametrize("name", schemas.SCHEMA_NAMES)
+def test_every_number_in_the_schemas_has_a_unit_and_a_bound(name):
+    found = list(_numbers(schemas.load(name)))
+    assert len(found) >= 10
+    for key, schema in found:
+        assert re.search(r"\[[^\]]+\]", schema.get("description", "")), f"{name}: {key} has no [unit]"
+        assert (
+            {"minimum", "exclusiveMinimum"} & set(schema)
+            or "enum" in schema
+            or key.endswith(("velocity[]", "force[]"))
+        ), f"{name}: {key} has no lower bound"
+
+
+def test_the_vehicle_schemas_units_are_the_parameter_units():
+    defs = schemas.load("vehicle")["$defs"]
+    for name in PARAMETER_NAMES:
+        assert defs[name]["description"].endswith(f"[{PARAMETER_UNITS[name]}]")
+
+
+def test_every_config_key_but_study_and_vehicle_has_a_type_a_description_and_a_default():
+    schema = schemas.load("config")
+    assert schema["required"] == ["study", "vehicle"]
+    for key, sub in schema["properties"].items():
+        assert "type" in sub and sub.get("description"), key
+        assert ("default" in sub) == (key not in schema["required"]), key
+        for inner, leaf in sub.get("properties", {}).items():
+            assert "type" in leaf and leaf.get("description") and "default" in leaf, f"{key}.{inner}"
+
+
+def test_a_mapping_is_not_modified_by_validation():
+    data = {"name": "x", "parameters": dict(TABLE1)}
+    spec = vehicle_from_mapping(data)
+    assert data == {"name": "x", "parameters": TABLE1}  # the schema's defaults went into a copy
+    assert spec.source == "" and spec.ranges == {} and spec.suspension.is_linear

@@ -111,9 +111,9 @@ properties:
         default: 1024
         description: Base samples N of Saltelli's scheme, a power of two [-]; runs per speed are N (2D + 2) with second order.
       second_order: {type: boolean, default: true, description: "Compute second-order indices S2"}
-      seed: {type: integer, minimum: 0, maximum: 4294967295, default: 20120901, description: "Seed of the scrambled Sobol' sequence"}
+      seed: {type: integer, minimum: 0, maximum: 4294967295, default: 20120901, description: "Seed of the scrambled Sobol' sequence [-]"}
       bootstrap: {type: integer, minimum: 10, maximum: 100000, default: 500, description: "Bootstrap resamples of the confidence intervals [-]"}
-      bootstrap_seed: {type: integer, minimum: 1, maximum: 4294967295, default: 8608, description: "Seed of the bootstrap (not 0, which SALib takes as unseeded)"}
+      bootstrap_seed: {type: integer, minimum: 1, maximum: 4294967295, default: 8608, description: "Seed of the bootstrap, not 0, which SALib takes as unseeded [-]"}
       confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "Confidence level of the intervals [-]"}
       chunk_size: {type: integer, minimum: 1, maximum: 10000000, default: 65536, description: "Samples per simulation job [-]; sets the number of jobs (a job holds one batch of time series at a time, so its memory does not grow with it)"}
       timeseries_rate_hz:
