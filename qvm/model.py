@@ -36,6 +36,7 @@ __all__ = [
     "static_tire_load",
     "static_deflection",
     "modes",
+    "RESPONSE_CHANNELS",
     "frequency_response",
     "ForceModel",
     "TIRE_MODELS",
@@ -153,29 +154,56 @@ def modes(params) -> Modes:
     )
 
 
-def frequency_response(params, omega):
-    """Complex response of (z_u, z_s) to a road z_r = exp(i omega t).
+# channels of :func:`frequency_response`, each a gain per metre of road height
+RESPONSE_CHANNELS = ("z_u", "z_s", "a_s", "f_tire", "travel")
+
+
+def frequency_response(params, omega, channels=None):
+    """Complex response of the model's channels to a road z_r = exp(i omega t).
 
     Parameters
     ----------
     params : Vehicle or array_like, shape (n_runs, 5)
     omega : array_like, shape (n_omega,)
         Angular frequency. [rad/s]
+    channels : sequence of str, optional
+        Names from RESPONSE_CHANNELS; default ("z_u", "z_s").
 
     Returns
     -------
-    ndarray, shape (n_runs, n_omega, 2), complex
-        Gains z_u / z_r and z_s / z_r. [-]
+    ndarray, shape (n_runs, n_omega, n_channels), complex
+        Gains per metre of road: z_u / z_r, z_s / z_r and travel (z_s - z_u) / z_r [-],
+        a_s / z_r = -omega^2 z_s / z_r [1/s^2], f_tire / z_r = k_t (1 - z_u / z_r) [N/m].
+
+    Notes
+    -----
+    The 2x2 solve of eq. (10) in [1]_ in closed form, s = i omega::
+
+        D(s) = (m_u s^2 + c_d s + k_s + k_t)(m_s s^2 + c_d s + k_s) - (c_d s + k_s)^2
+        z_u / z_r = k_t (m_s s^2 + c_d s + k_s) / D(s),   z_s / z_r = k_t (c_d s + k_s) / D(s)
     """
-    A, B = state_matrices(params)
-    omega = np.atleast_1d(np.asarray(omega, dtype=float))
-    eye = np.eye(4)
-    s = 1j * omega[None, :, None, None]
-    H = np.linalg.solve(s * eye - A[:, None], np.broadcast_to(B[:, None, :, None], (*s.shape[:2], 4, 1)))
-    return H[..., :2, 0]
+    names = ("z_u", "z_s") if channels is None else tuple(channels)
+    unknown = [name for name in names if name not in RESPONSE_CHANNELS]
+    if unknown:
+        raise ValueError(f"unknown response channels {unknown}; valid: {list(RESPONSE_CHANNELS)}")
+    k_s, c_d, k_t, m_s, m_u = (column[:, None] for column in as_batch(params).T)
+    s = 1j * np.atleast_1d(np.asarray(omega, dtype=float))[None, :]
+    coupling = c_d * s + k_s
+    body = m_s * s**2 + coupling
+    determinant = (m_u * s**2 + coupling + k_t) * body - coupling**2
+    z_u = k_t * body / determinant
+    z_s = k_t * coupling / determinant
+    gains = {
+        "z_u": lambda: z_u,
+        "z_s": lambda: z_s,
+        "a_s": lambda: s**2 * z_s,
+        "f_tire": lambda: k_t * (1 - z_u),
+        "travel": lambda: z_s - z_u,
+    }
+    return np.stack([gains[name]() for name in names], axis=-1)
 
 
-# --- force laws of the nonlinear elements (DESIGN.md section 3) ---------------------------
+# --- force laws of the nonlinear elements (docs/design.md, section 3) ---------------------------
 #
 # The nonlinear models are described to the compiled code by a ForceModel of plain arrays:
 # the damper curve per unit c_d (phi(v) = F(v) / c_d_reference, linear beyond the end nodes),

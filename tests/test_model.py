@@ -157,3 +157,17 @@ def test_frequency_response_limits(table1):
     H = frequency_response(table1, [1e-4, 1e4])[0]
     np.testing.assert_allclose(H[0], [1.0, 1.0], atol=1e-6)
     assert np.all(np.abs(H[1]) < 1e-3)
+
+
+def test_frequency_response_channels(table1):
+    """a_s = -omega^2 z_s, f_tire = k_t (z_r - z_u), travel = z_s - z_u; default unchanged."""
+    omega = np.array([0.5, 10.0, 70.0])
+    both = frequency_response(table1, omega)
+    channels = frequency_response(table1, omega, ("a_s", "f_tire", "travel", "z_u", "z_s"))
+    z_u, z_s = both[0, :, 0], both[0, :, 1]
+    np.testing.assert_allclose(channels[0, :, 0], -(omega**2) * z_s, rtol=1e-13)
+    np.testing.assert_allclose(channels[0, :, 1], 201441.0 * (1 - z_u), rtol=1e-13)
+    np.testing.assert_allclose(channels[0, :, 2], z_s - z_u, rtol=1e-13)
+    np.testing.assert_allclose(channels[0, :, 3:], both[0], rtol=0)
+    with pytest.raises(ValueError, match="unknown response channels"):
+        frequency_response(table1, omega, ("a_u",))
