@@ -90,36 +90,31 @@ def auto_substeps(p, forces: ForceModel, dt) -> np.ndarray:
 
 
 @njit(cache=True, inline="always")
-def _derivative_nl(x, z_r, pr, nodes_v, nodes_phi, stops, liftoff, dx):
-    """x' of the nonlinear model into dx; pr as made by :func:`pack_run_params`."""
-    a_u, a_s = _accelerations(x[0], x[1], x[2], x[3], z_r, pr, nodes_v, nodes_phi, stops, liftoff)
-    dx[0] = x[2]
-    dx[1] = x[3]
-    dx[2] = a_u
-    dx[3] = a_s
+def accelerations(z_u, z_s, v_u, v_s, z_r, pr, nodes_v, nodes_phi, stops, liftoff):
+    """(a_u, a_s): the right-hand side of the model for v_u and v_s (z_u' = v_u, z_s' = v_s). [m/s^2]
 
-
-@njit(cache=True, inline="always")
-def _accelerations(z_u, z_s, v_u, v_s, z_r, pr, nodes_v, nodes_phi, stops, liftoff):
-    """(a_u, a_s) of the nonlinear model. [m/s^2]"""
+    The one derivative of the nonlinear model, used by :func:`rk4_step` and by the solve_ivp
+    right-hand side; pr as made by :func:`pack_run_params`, z_r the road height [m].
+    """
     f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
     f_tire = forces.tire_force(pr[5] + pr[2] * (z_r - z_u), liftoff) - pr[5]
     return (f_tire - f_susp) * pr[7], f_susp * pr[6]  # pr[6], pr[7] = 1/m_s, 1/m_u
 
 
 @njit(cache=True, inline="always")
-def _rk4(z_u, z_s, v_u, v_s, s, h, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff):
-    """One RK4 step of length h from time s into the road interval (z_r = u0 + slope s)."""
-    r0 = u0 + slope * s
-    rm = u0 + slope * (s + 0.5 * h)
-    r1 = u0 + slope * (s + h)
-    a1u, a1s = _accelerations(z_u, z_s, v_u, v_s, r0, pr, nodes_v, nodes_phi, stops, liftoff)
+def rk4_step(z_u, z_s, v_u, v_s, h, r0, rm, r1, pr, nodes_v, nodes_phi, stops, liftoff):
+    """One classical RK4 step of length h [s]; r0, rm, r1: road height at its start, middle, end [m].
+
+    The one RK4 step of the package: the events method, the lift-off steps of the exact method
+    and the rk4 reference method all take it. Returns the new (z_u, z_s, v_u, v_s).
+    """
+    a1u, a1s = accelerations(z_u, z_s, v_u, v_s, r0, pr, nodes_v, nodes_phi, stops, liftoff)
     z2u, z2s, v2u, v2s = z_u + 0.5 * h * v_u, z_s + 0.5 * h * v_s, v_u + 0.5 * h * a1u, v_s + 0.5 * h * a1s
-    a2u, a2s = _accelerations(z2u, z2s, v2u, v2s, rm, pr, nodes_v, nodes_phi, stops, liftoff)
+    a2u, a2s = accelerations(z2u, z2s, v2u, v2s, rm, pr, nodes_v, nodes_phi, stops, liftoff)
     z3u, z3s, v3u, v3s = z_u + 0.5 * h * v2u, z_s + 0.5 * h * v2s, v_u + 0.5 * h * a2u, v_s + 0.5 * h * a2s
-    a3u, a3s = _accelerations(z3u, z3s, v3u, v3s, rm, pr, nodes_v, nodes_phi, stops, liftoff)
+    a3u, a3s = accelerations(z3u, z3s, v3u, v3s, rm, pr, nodes_v, nodes_phi, stops, liftoff)
     z4u, z4s, v4u, v4s = z_u + h * v3u, z_s + h * v3s, v_u + h * a3u, v_s + h * a3s
-    a4u, a4s = _accelerations(z4u, z4s, v4u, v4s, r1, pr, nodes_v, nodes_phi, stops, liftoff)
+    a4u, a4s = accelerations(z4u, z4s, v4u, v4s, r1, pr, nodes_v, nodes_phi, stops, liftoff)
     w = h / 6.0
     return (
         z_u + w * (v_u + 2.0 * v2u + 2.0 * v3u + v4u),
@@ -127,6 +122,15 @@ def _rk4(z_u, z_s, v_u, v_s, s, h, u0, slope, pr, nodes_v, nodes_phi, stops, lif
         v_u + w * (a1u + 2.0 * a2u + 2.0 * a3u + a4u),
         v_s + w * (a1s + 2.0 * a2s + 2.0 * a3s + a4s),
     )
+
+
+@njit(cache=True, inline="always")
+def _rk4_on_ramp(z_u, z_s, v_u, v_s, s, h, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff):
+    """:func:`rk4_step` from time s into a road interval where z_r = u0 + slope s."""
+    r0 = u0 + slope * s
+    rm = u0 + slope * (s + 0.5 * h)
+    r1 = u0 + slope * (s + h)
+    return rk4_step(z_u, z_s, v_u, v_s, h, r0, rm, r1, pr, nodes_v, nodes_phi, stops, liftoff)
 
 
 @njit(cache=True, inline="always")
@@ -155,60 +159,87 @@ def _any_switch(active, g, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
 
 
 @njit(cache=True)
+def find_first_event(active, g, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
+    """The switching function that changes sign first over a step, by linear interpolation.
+
+    g holds the active switching functions at the step's start, (z_u, z_s, v_u, v_s) and z_r
+    are the state and road at its end. Returns (i, g_start, g_end), i = -1 if none changed.
+    """
+    first = -1
+    first_theta = 2.0
+    ga = 0.0
+    gb = 0.0
+    for i in range(active.shape[0]):
+        if not active[i]:
+            continue
+        g1 = _switch(i, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops)
+        if (g[i] < 0.0) != (g1 < 0.0):
+            theta = g[i] / (g[i] - g1)
+            if theta < first_theta:
+                first, first_theta, ga, gb = i, theta, g[i], g1
+    return first, ga, gb
+
+
+@njit(cache=True)
+def locate_event(x, s, h, first, ga, gb, u0, slope, pr, nodes_v, nodes_phi, kinks, stops, liftoff):
+    """Instant where switching function ``first`` crosses zero within an RK4 step from s.
+
+    Illinois method on tau in (0, h], each trial the RK4 solution from the step's start x (4,):
+    ``a`` keeps the old sign (ga), ``b`` the new one (gb), until b - a <= EVENT_XTOL h or
+    EVENT_MAX_ITER trials. Returns (b, g_b): the first tau found past the root and the sign
+    carrier there (its value may be halved by the method; only its sign is used).
+    """
+    a, b = 0.0, h
+    side = 0
+    for _ in range(EVENT_MAX_ITER):
+        if b - a <= EVENT_XTOL * h:
+            break
+        tau = (a * gb - b * ga) / (gb - ga)
+        if not (a < tau < b):
+            tau = 0.5 * (a + b)
+        t0, t1, t2, t3 = _rk4_on_ramp(
+            x[0], x[1], x[2], x[3], s, tau, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff
+        )
+        gt = _switch(first, t0, t1, t2, t3, u0 + slope * (s + tau), pr, kinks, stops)
+        if (gt < 0.0) == (gb < 0.0):
+            b, gb = tau, gt
+            if side == 1:
+                ga *= 0.5
+            side = 1
+        else:
+            a, ga = tau, gt
+            if side == -1:
+                gb *= 0.5
+            side = -1
+    return b, gb
+
+
+@njit(cache=True)
 def step_with_events(x, s, s_end, u0, slope, pr, nodes_v, nodes_phi, kinks, stops, liftoff, active, g):
     """Integrate x (4,) from s to s_end, cutting the step at every switching instant.
 
-    ``g`` holds the switching functions at s. A sign change over the step is located by the
-    Illinois method on the RK4 solution from the step's start; the step is cut just past the
-    root, so the new branch of the force law is taken from there on, and resumed.
+    ``g`` holds the switching functions at s. The first sign change over the step
+    (:func:`find_first_event`) is located by :func:`locate_event`; the step is cut just past
+    the root, so the new branch of the force law is taken from there on, and resumed.
     """
     while True:
         h = s_end - s
-        n0, n1, n2, n3 = _rk4(x[0], x[1], x[2], x[3], s, h, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff)
-        first = -1
-        first_theta = 2.0
-        ga = 0.0
-        gb = 0.0
-        for i in range(active.shape[0]):
-            if not active[i]:
-                continue
-            g1 = _switch(i, n0, n1, n2, n3, u0 + slope * s_end, pr, kinks, stops)
-            if (g[i] < 0.0) != (g1 < 0.0):
-                theta = g[i] / (g[i] - g1)
-                if theta < first_theta:
-                    first, first_theta, ga, gb = i, theta, g[i], g1
-        if first < 0:
-            x[0], x[1], x[2], x[3] = n0, n1, n2, n3
-            _any_switch(active, g, n0, n1, n2, n3, u0 + slope * s_end, pr, kinks, stops)
-            return
-        # Illinois on tau in (0, h]: a keeps the old sign, b the new one
-        a, b = 0.0, h
-        side = 0
-        for _ in range(EVENT_MAX_ITER):
-            if b - a <= EVENT_XTOL * h:
-                break
-            tau = (a * gb - b * ga) / (gb - ga)
-            if not (a < tau < b):
-                tau = 0.5 * (a + b)
-            t0, t1, t2, t3 = _rk4(
-                x[0], x[1], x[2], x[3], s, tau, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff
+        n0, n1, n2, n3 = _rk4_on_ramp(
+            x[0], x[1], x[2], x[3], s, h, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff
+        )
+        first, ga, gb = find_first_event(active, g, n0, n1, n2, n3, u0 + slope * s_end, pr, kinks, stops)
+        b = h
+        if first >= 0:
+            b, gb = locate_event(
+                x, s, h, first, ga, gb, u0, slope, pr, nodes_v, nodes_phi, kinks, stops, liftoff
             )
-            gt = _switch(first, t0, t1, t2, t3, u0 + slope * (s + tau), pr, kinks, stops)
-            if (gt < 0.0) == (gb < 0.0):
-                b, gb = tau, gt
-                if side == 1:
-                    ga *= 0.5
-                side = 1
-            else:
-                a, ga = tau, gt
-                if side == -1:
-                    gb *= 0.5
-                side = -1
-        if b >= h:
+        if b >= h:  # no switch, or located at the step's end
             x[0], x[1], x[2], x[3] = n0, n1, n2, n3
             _any_switch(active, g, n0, n1, n2, n3, u0 + slope * s_end, pr, kinks, stops)
             return
-        t0, t1, t2, t3 = _rk4(x[0], x[1], x[2], x[3], s, b, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff)
+        t0, t1, t2, t3 = _rk4_on_ramp(
+            x[0], x[1], x[2], x[3], s, b, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff
+        )
         x[0], x[1], x[2], x[3] = t0, t1, t2, t3
         s = s + b
         _any_switch(active, g, t0, t1, t2, t3, u0 + slope * s, pr, kinks, stops)
@@ -257,7 +288,7 @@ def _events_kernel(
             for sub in range(n_sub):
                 s0 = sub * h
                 s1 = dt if sub == n_sub - 1 else (sub + 1) * h
-                n0, n1, n2, n3 = _rk4(
+                n0, n1, n2, n3 = _rk4_on_ramp(
                     z_u, z_s, v_u, v_s, s0, s1 - s0, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff
                 )
                 if _any_switch(active, g, n0, n1, n2, n3, u0 + slope * s1, pr, kinks, stops):

@@ -11,9 +11,9 @@ import numpy as np
 from numba import njit, prange
 
 from .. import outputs
-from ..model import N_STATES, state_matrices
+from ..model import N_STATES
 from .base import Problem
-from .events import _derivative_nl, pack_run_params
+from .events import accelerations, pack_run_params, rk4_step
 
 __all__ = ["run_rk4", "run_solve_ivp"]
 
@@ -36,53 +36,71 @@ def _decimated(problem: Problem, full):
 
 
 def _simulate_rk4(problem: Problem):
-    """Fixed-step classical RK4 on the continuous road (road evaluated at t, t + h/2, t + h)."""
-    p, road, speed_kmh, t, x0 = problem.params, problem.road, problem.speed_kmh, problem.timepts, problem.x0
-    A, B = state_matrices(p)
-    h = t[1] - t[0]
-    u_full = np.ascontiguousarray(road.elevation(t, speed_kmh), dtype=float)
-    u_mid = np.ascontiguousarray(road.elevation(t[:-1] + h / 2, speed_kmh), dtype=float)
+    """Fixed-step classical RK4 on the continuous road (road evaluated at t, t + h/2, t + h).
+
+    Returns the full-rate states, shape (n_runs, n_steps + 1, 4).
+    """
+    p, laws, t = problem.params, problem.forces, problem.timepts
+    h = problem.dt
+    u_mid = np.ascontiguousarray(problem.road.elevation(t[:-1] + h / 2, problem.speed_kmh), dtype=float)
     out = np.empty((p.shape[0], t.size, N_STATES))
-    _rk4_kernel(A, B, u_full, u_mid, float(h), x0, out)
+    _rk4_kernel(
+        pack_run_params(p),
+        laws.damper_velocity,
+        laws.damper_shape,
+        laws.stops,
+        problem.z_r,
+        u_mid,
+        h,
+        problem.x0,
+        out,
+    )
     return out
 
 
-@njit(cache=True, inline="always")
-def _derivative(A, B, x, u, dx):
-    for i in range(4):
-        dx[i] = A[i, 0] * x[0] + A[i, 1] * x[1] + A[i, 2] * x[2] + A[i, 3] * x[3] + B[i] * u
-
-
 @njit(parallel=True, cache=True)
-def _rk4_kernel(A, B, u_full, u_mid, h, x0, out):
-    """RK4 steps of x' = A x + B z_r for every run; out : (n_runs, n_steps + 1, 4), written."""
+def _rk4_kernel(run_params, nodes_v, nodes_phi, stops, u_full, u_mid, h, x0, out):
+    """:func:`~qvm.solve.events.rk4_step` over the grid for every run (the linear tyre).
+
+    run_params : (n_runs, 8) of :func:`~qvm.solve.events.pack_run_params`; u_full : (n_steps + 1,)
+    and u_mid : (n_steps,) road at the samples and midway; x0 : (n_runs, 4); out : (n_runs,
+    n_steps + 1, 4), written.
+    """
     n = u_full.shape[0]
-    for r in prange(A.shape[0]):
-        Ar, Br = A[r], B[r]
-        x = x0[r].copy()
-        k1, k2, k3, k4, tmp = np.empty(4), np.empty(4), np.empty(4), np.empty(4), np.empty(4)
-        out[r, 0] = x
+    for r in prange(run_params.shape[0]):
+        pr = run_params[r]
+        z_u, z_s, v_u, v_s = x0[r, 0], x0[r, 1], x0[r, 2], x0[r, 3]
+        out[r, 0] = x0[r]
         for k in range(n - 1):
-            _derivative(Ar, Br, x, u_full[k], k1)
-            tmp[:] = x + 0.5 * h * k1
-            _derivative(Ar, Br, tmp, u_mid[k], k2)
-            tmp[:] = x + 0.5 * h * k2
-            _derivative(Ar, Br, tmp, u_mid[k], k3)
-            tmp[:] = x + h * k3
-            _derivative(Ar, Br, tmp, u_full[k + 1], k4)
-            x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-            out[r, k + 1] = x
+            z_u, z_s, v_u, v_s = rk4_step(
+                z_u,
+                z_s,
+                v_u,
+                v_s,
+                h,
+                u_full[k],
+                u_mid[k],
+                u_full[k + 1],
+                pr,
+                nodes_v,
+                nodes_phi,
+                stops,
+                False,
+            )
+            out[r, k + 1, 0], out[r, k + 1, 1], out[r, k + 1, 2], out[r, k + 1, 3] = z_u, z_s, v_u, v_s
 
 
 def _simulate_ivp(problem: Problem, method: str):
     """solve_ivp run by run, restarted at each breakpoint, step bounded by dt.
 
-    The right-hand side is the same compiled force law as the events method, so the two
-    differ only by their integrators.
+    The right-hand side is the events method's :func:`~qvm.solve.events.accelerations`, so the
+    two differ only by their integrators.
     """
     import scipy.integrate  # only the cross-check paths need it; it costs 0.7 s to import
 
-    p, forces, road, speed_kmh = problem.params, problem.forces, problem.road, problem.speed_kmh
+    p, road, speed_kmh = problem.params, problem.road, problem.speed_kmh
+    laws = problem.forces
+    law_arrays = (laws.damper_velocity, laws.damper_shape, laws.stops, laws.liftoff)
     t, u, x0, rtol, atol = problem.timepts, problem.z_r, problem.x0, problem.rtol, problem.atol
     dt = t[1] - t[0]
     if problem.road_input == "sampled":
@@ -101,18 +119,8 @@ def _simulate_ivp(problem: Problem, method: str):
     for r in range(p.shape[0]):
 
         def rhs(time, x, pr=run_params[r]):
-            dx = np.empty(4)
-            _derivative_nl(
-                x,
-                z_r(time),
-                pr,
-                forces.damper_velocity,
-                forces.damper_shape,
-                forces.stops,
-                forces.liftoff,
-                dx,
-            )
-            return dx
+            a_u, a_s = accelerations(x[0], x[1], x[2], x[3], z_r(time), pr, *law_arrays)
+            return np.array([x[2], x[3], a_u, a_s])
 
         x = x0[r].copy()
         out[r, 0] = x
