@@ -1,7 +1,10 @@
-"""The stages of a study, one function each, called by the workflow's scripts.
+"""The stages of a study that run the model, one function each, called by the workflow's scripts.
 
 Each function reads its inputs, runs the model through :mod:`qvm.solve`, and writes its
-outputs with :mod:`qvm.store` (atomically). The results layout is DESIGN.md section 2.
+outputs with :mod:`qvm.store` (atomically): the verification, speeds and one-at-a-time stages of
+the paper and the Sobol stage (design, chunks, indices). The results layout is docs/design.md,
+section 2. What a chunk job holds and asks the scheduler for is :mod:`qvm.resources`; the
+summary, the tables and the figures made from these outputs are :mod:`qvm.report`.
 """
 
 from __future__ import annotations
@@ -11,9 +14,9 @@ import itertools
 import numpy as np
 import pandas as pd
 
-from .columns import METRIC_NAMES, METRIC_UNITS
-from .model import modes
+from .columns import METRIC_NAMES
 from .parameters import PARAMETER_NAMES, load_vehicle
+from .resources import series_batch_runs, stored_points
 from .road import CosineBumps, SineInTime
 from .sensitivity import (
     n_sobol_samples,
@@ -33,7 +36,6 @@ __all__ = [
     "run_sobol_chunk",
     "gather_sobol_metrics",
     "analyze_sobol",
-    "write_summary",
     "speed_label",
 ]
 
@@ -174,29 +176,24 @@ def make_sobol_samples(vehicle_path, sobol: dict, out_path):
     write_table(frame, out_path)
 
 
-def chunk_count(sobol: dict) -> int:
-    """Number of (speed, chunk) jobs per speed of the Sobol stage."""
-    n = n_sobol_samples(sobol["n_base"], len(PARAMETER_NAMES), sobol["second_order"])
-    return -(-n // sobol["chunk_size"])
+def _chunk_of(samples_path, chunk: int, chunk_size: int) -> pd.DataFrame:
+    """Rows ``chunk * chunk_size`` up to the next chunk of the Sobol design."""
+    samples = read_table(samples_path)
+    part = samples.iloc[chunk * chunk_size : (chunk + 1) * chunk_size]
+    if part.empty:
+        raise ValueError(
+            f"chunk {chunk} of size {chunk_size} is past the {len(samples)} samples of {samples_path}"
+        )
+    return part
 
 
-_LANES = 32  # qvm.solve.LANES, written out so that the Snakefile does not import numba
-SERIES_BATCH_BYTES = 96e6  # [B] time series held at once by a Sobol chunk job, whatever its size
-_SERIES_BYTES_PER_POINT = 200  # float64 states and channels, float32 copies, Arrow buffers
-
-
-def stored_points(simulation: dict, decimate: int) -> int:
-    """Samples of each run's series that a Sobol chunk stores (0 when ``decimate`` is 0)."""
-    steps = round(simulation["duration"] / simulation["dt"])
-    return steps // decimate + 1 if decimate else 0
-
-
-def series_batch_runs(n_points: int) -> int:
-    """Runs simulated and written at once by a Sobol chunk job that stores ``n_points``
-    samples of each run's series: a whole number of the kernel's lanes within
-    :data:`SERIES_BATCH_BYTES`."""
-    runs = int(SERIES_BATCH_BYTES // (_SERIES_BYTES_PER_POINT * n_points))
-    return max(_LANES, runs - runs % _LANES)
+def _chunk_metrics(ids, speed_kmh: float, tire: str, batches: dict) -> pd.DataFrame:
+    """The metrics table of a chunk from the metrics of its batches (name to list of arrays)."""
+    frame = pd.DataFrame({"sample": ids, "speed_kmh": float(speed_kmh), "tire": tire})
+    for name, values in batches.items():
+        values = np.concatenate(values)
+        frame[name] = values.astype(np.int64) if name == "contact_loss_events" else values
+    return frame
 
 
 def run_sobol_chunk(
@@ -216,19 +213,14 @@ def run_sobol_chunk(
 
     Writes the chunk's metrics and, when ``decimate`` > 0, its decimated time series as one
     part of the partitioned dataset ``sobol/timeseries/speed_kmh=<v>/tire=<model>/``. With
-    series the chunk is simulated and written a batch of :func:`series_batch_runs` runs at a
-    time, so that the job's memory is bounded by that batch, not by ``chunk_size``. (A run's
-    result does not depend on the batch it is in.)
+    series the chunk is simulated and written a batch of :func:`qvm.resources.series_batch_runs`
+    runs at a time, so that the job's memory is bounded by that batch, not by ``chunk_size``.
+    (A run's result does not depend on the batch it is in.)
     """
     from .solve import simulate  # numba: imported by the jobs that simulate only
 
     spec = load_vehicle(vehicle_path)
-    samples = read_table(samples_path)
-    part = samples.iloc[chunk * chunk_size : (chunk + 1) * chunk_size]
-    if part.empty:
-        raise ValueError(
-            f"chunk {chunk} of size {chunk_size} is past the {len(samples)} samples of {samples_path}"
-        )
+    part = _chunk_of(samples_path, chunk, chunk_size)
     keep = decimate > 0
     road = CosineBumps.from_config(road_config)
     batch = series_batch_runs(stored_points(simulation, decimate)) if keep else len(part)
@@ -260,14 +252,12 @@ def run_sobol_chunk(
                 )
         if not keep:
             series.write({"sample": np.empty(0, np.int64)})
-        frame = pd.DataFrame({"sample": ids, "speed_kmh": float(speed_kmh), "tire": tire})
-        for name, values in metrics.items():
-            values = np.concatenate(values)
-            frame[name] = values.astype(np.int64) if name == "contact_loss_events" else values
-        write_table(frame, metrics_path)  # before the series, which is renamed in at the end
+        # the metrics before the series, which is renamed in at the end
+        write_table(_chunk_metrics(ids, speed_kmh, tire, metrics), metrics_path)
 
 
 def gather_sobol_metrics(paths, out_path):
+    """Stack the chunks' metric parts into ``sobol/metrics.parquet``, by tyre, speed and sample."""
     frame = pd.concat([read_table(p) for p in paths], ignore_index=True)
     frame = frame.sort_values(["tire", "speed_kmh", "sample"], kind="stable", ignore_index=True)
     write_table(frame, out_path)
@@ -278,19 +268,48 @@ CONVERGENCE_RESAMPLES = 100  # bootstrap resamples of those diagnostic estimates
 MIN_CONVERGENCE_N = 8
 
 
+def _case(frames: pd.DataFrame, tire: str, speed_kmh: float, n_expected: int, path) -> pd.DataFrame:
+    """The metrics of one tyre model at one speed, checked to hold every sample once."""
+    frame = frames[(frames["tire"] == tire) & (frames["speed_kmh"] == speed_kmh)].sort_values("sample")
+    if not np.array_equal(frame["sample"].to_numpy(), np.arange(n_expected)):
+        raise ValueError(
+            f"{path}: {tire} tyre at {speed_kmh:g} km/h has {len(frame)} samples; "
+            f"expected 0..{n_expected - 1}"
+        )
+    return frame
+
+
+def _prefix_estimates(problem: dict, y, sobol: dict, block: int) -> list[pd.DataFrame]:
+    """S1 and ST from the first N/8, N/4 and N/2 base samples (each at least MIN_CONVERGENCE_N)."""
+    estimates = []
+    for fraction in CONVERGENCE_FRACTIONS:
+        n_base = sobol["n_base"] // fraction
+        if n_base < MIN_CONVERGENCE_N:
+            continue
+        part, _ = sobol_indices(
+            problem,
+            y[: n_base * block],
+            second_order=sobol["second_order"],
+            with_s2=False,
+            num_resamples=CONVERGENCE_RESAMPLES,
+            conf_level=sobol["confidence"],
+            seed=sobol["bootstrap_seed"],
+        )
+        estimates.append(part.assign(n_base=n_base))
+    return estimates
+
+
 def analyze_sobol(
     vehicle_path, metrics_path, sobol: dict, speeds_kmh, tires, indices_path, s2_path, convergence_path=None
 ):
     """S1, ST (and S2) with bootstrap intervals for every metric at each speed and tyre model.
 
     ``speeds_kmh`` and ``tires`` are one value or a list each; the tables hold the tyre models,
-    then the speeds, in that order. With
-    ``convergence_path`` it also writes S1 and ST estimated from the first N/8, N/4 and N/2
-    base samples (a prefix of a scrambled Sobol' design is a valid smaller design) next to N,
-    so a user sees whether N was enough.
+    then the speeds, in that order. With ``convergence_path`` it also writes S1 and ST estimated
+    from the first N/8, N/4 and N/2 base samples (a prefix of a scrambled Sobol' design is a
+    valid smaller design) next to N, so a user sees whether N was enough.
     """
-    spec = load_vehicle(vehicle_path)
-    problem = problem_from_spec(spec)
+    problem = problem_from_spec(load_vehicle(vehicle_path))
     n_expected = n_sobol_samples(sobol["n_base"], problem["num_vars"], sobol["second_order"])
     block = n_expected // sobol["n_base"]  # model runs per base sample
     frames = read_table(metrics_path)
@@ -298,29 +317,14 @@ def analyze_sobol(
     for tire, speed_kmh in itertools.product(
         [tires] if isinstance(tires, str) else tires, np.atleast_1d(speeds_kmh).astype(float)
     ):
-        frame = frames[(frames["tire"] == tire) & (frames["speed_kmh"] == speed_kmh)].sort_values("sample")
-        if not np.array_equal(frame["sample"].to_numpy(), np.arange(n_expected)):
-            raise ValueError(
-                f"{metrics_path}: {tire} tyre at {speed_kmh:g} km/h has {len(frame)} samples; "
-                f"expected 0..{n_expected - 1}"
-            )
+        frame = _case(frames, tire, speed_kmh, n_expected, metrics_path)
         ids = {"speed_kmh": speed_kmh, "tire": tire}
         for metric in sobol["metrics"]:
             y = frame[metric].to_numpy()
-            for fraction in CONVERGENCE_FRACTIONS if convergence_path is not None else ():
-                n_base = sobol["n_base"] // fraction
-                if n_base < MIN_CONVERGENCE_N:
-                    continue
-                part, _ = sobol_indices(
-                    problem,
-                    y[: n_base * block],
-                    second_order=sobol["second_order"],
-                    with_s2=False,
-                    num_resamples=CONVERGENCE_RESAMPLES,
-                    conf_level=sobol["confidence"],
-                    seed=sobol["bootstrap_seed"],
-                )
-                convergence.append(part.assign(n_base=n_base, metric=metric, **ids))
+            if convergence_path is not None:
+                convergence += [
+                    e.assign(metric=metric, **ids) for e in _prefix_estimates(problem, y, sobol, block)
+                ]
             s1, s2 = sobol_indices(
                 problem,
                 y,
@@ -341,257 +345,3 @@ def analyze_sobol(
         conv = pd.concat(convergence, ignore_index=True)
         columns = ["speed_kmh", "tire", "metric", "n_base", "parameter", "S1", "S1_conf", "ST", "ST_conf"]
         write_table(conv[columns], convergence_path)  # metric order of the config, N ascending
-
-
-# --- summary ------------------------------------------------------------------------------
-
-CI_FLAG = 0.05  # an index whose interval half-width exceeds this is flagged as not converged
-
-
-def write_summary(
-    vehicle_path,
-    metrics_path,
-    indices_path,
-    speeds_kmh,
-    out_path,
-    sobol_metrics_path=None,
-    convergence_path=None,
-):
-    """A short human-readable summary of the study (Markdown)."""
-    spec = load_vehicle(vehicle_path)
-    metrics = read_table(metrics_path)
-    indices = read_table(indices_path)
-    lines = [f"# Study summary: {spec.name}", ""]
-
-    m = modes(spec.parameters)
-    lines += [
-        "## Reference vehicle",
-        "",
-        "| parameter | value |",
-        "|---|---|",
-        *[f"| {k} | {v:g} |" for k, v in spec.parameters.as_dict().items()],
-        f"| body mode | {m.natural_frequency_hz[0, 0]:.3f} Hz, damping ratio {m.damping_ratio[0, 0]:.3f} |",
-        f"| wheel mode | {m.natural_frequency_hz[0, 1]:.3f} Hz, damping ratio {m.damping_ratio[0, 1]:.3f} |",
-        "",
-    ]
-
-    speeds_all = metrics[metrics["case"] == "speeds"]
-    tires = list(dict.fromkeys(speeds_all["tire"]))
-    for tire in tires:
-        speeds = speeds_all[speeds_all["tire"] == tire].set_index("speed_kmh").sort_index()
-        base = speeds.index.min()
-        ref = speeds.loc[base]
-        lines += [
-            f"## Reference vehicle over the bumps, {tire} tyre",
-            "",
-            f"Ratios are to the slowest speed, {base:g} km/h.",
-            "",
-            "| speed [km/h] | peak a_s [m/s²] | ratio | RMS a_s [m/s²] | peak f_tire [N] | ratio | min f_z [N] "
-            "| max travel [m] | ratio | off the road [s] | events |",
-            "|---|---|---|---|---|---|---|---|---|---|---|",
-        ]
-        for speed, row in speeds.iterrows():
-            lines.append(
-                f"| {speed:g} | {row.peak_body_acc:.3f} | {row.peak_body_acc / ref.peak_body_acc:.2f} "
-                f"| {row.rms_body_acc:.3f} | {row.peak_tire_force:.0f} | {row.peak_tire_force / ref.peak_tire_force:.2f} "
-                f"| {row.min_tire_force:.0f} | {row.max_travel:.4f} | {row.max_travel / ref.max_travel:.2f} "
-                f"| {row.contact_loss_s:.3f} | {int(row.contact_loss_events)} |"
-            )
-        lines.append("")
-    lines += [
-        "With the linear tyre of the paper a negative min f_z means the tyre pulls the wheel down onto "
-        "the road: the real tyre has left it for the time in the 'off the road' column. The lift-off "
-        "tyre only pushes (f_z >= 0) and lets the wheel fly.",
-        "",
-    ]
-    if len(tires) > 1:
-        pivot = speeds_all.pivot_table(index="speed_kmh", columns="tire", values=list(METRIC_NAMES))
-        header = " | ".join(
-            f"{m} {t}" for m in ("peak_body_acc", "peak_tire_force", "contact_loss_s") for t in tires
-        )
-        lines += [
-            "## Tyre models side by side",
-            "",
-            f"| speed [km/h] | {header} |",
-            "|---|" + "---|" * (3 * len(tires)),
-        ]
-        for speed in pivot.index:
-            cells = " | ".join(
-                f"{pivot.loc[speed, (m, t)]:.4g}"
-                for m in ("peak_body_acc", "peak_tire_force", "contact_loss_s")
-                for t in tires
-            )
-            lines.append(f"| {speed:g} | {cells} |")
-        lines.append("")
-
-    if sobol_metrics_path is not None:
-        sm = read_table(sobol_metrics_path)
-        lines += [
-            "## Tyre off the road across the Sobol design",
-            "",
-            "| tyre | speed [km/h] | runs that leave the road | mean time off [s] | max [s] |",
-            "|---|---|---|---|---|",
-        ]
-        for (tire, speed), g in sm.groupby(["tire", "speed_kmh"]):
-            lifted = g["contact_loss_s"] > 0
-            lines.append(
-                f"| {tire} | {speed:g} | {lifted.mean() * 100:.1f} % of {len(g)} | {g['contact_loss_s'].mean():.4f} | {g['contact_loss_s'].max():.4f} |"
-            )
-        lines.append("")
-
-    lines += ["## Parameter ranking by total Sobol index ST", ""]
-    rankings = {}
-    for metric, group in indices.groupby("metric", sort=False):
-        lines += [
-            f"### {metric} [{METRIC_UNITS[metric]}]",
-            "",
-            "| tyre | speed [km/h] | ranking (ST ± half-width) |",
-            "|---|---|---|",
-        ]
-        for (tire, speed), g in group.groupby(["tire", "speed_kmh"], sort=False):
-            if g["ST"].isna().all():
-                lines.append(f"| {tire} | {speed:g} | undefined: the metric does not vary over the design |")
-                continue
-            g = g.sort_values("ST", ascending=False)
-            rankings[(metric, speed, tire)] = list(g["parameter"])
-            ranking = ", ".join(f"{r.parameter} {r.ST:.3f} ± {r.ST_conf:.3f}" for r in g.itertuples())
-            lines.append(f"| {tire} | {speed:g} | {ranking} |")
-        lines.append("")
-    index_tires = list(dict.fromkeys(indices["tire"]))
-    if len(index_tires) > 1:
-        first, other = index_tires[0], index_tires[1]
-        lines += [
-            f"## How the ranking changes from the {first} to the {other} tyre",
-            "",
-            f"| metric | speed [km/h] | {first} | {other} |",
-            "|---|---|---|---|",
-        ]
-        for (metric, speed, tire), order in rankings.items():
-            if tire != first or (metric, speed, other) not in rankings:
-                continue
-            changed = order != rankings[(metric, speed, other)]
-            other_order = " > ".join(rankings[(metric, speed, other)])
-            lines.append(
-                f"| {metric} | {speed:g} | {' > '.join(order)} | {'**' + other_order + '**' if changed else 'same'} |"
-            )
-        lines += ["", "Bold: the order of the parameters by ST differs between the two tyre models.", ""]
-    lines += ["## Convergence", ""]
-    if convergence_path is not None:
-        conv = read_table(convergence_path)
-        n_full = conv["n_base"].max()
-        lines += [
-            f"Largest change of any ST between N/2 and N = {n_full}, and the widest ST interval at N "
-            f"(flagged when above {CI_FLAG}); figures/sobol_convergence_<tyre>.png shows N/8 ... N.",
-            "",
-            "| tyre | metric | speed [km/h] | max abs(ST(N) - ST(N/2)) | max ST half-width | |",
-            "|---|---|---|---|---|---|",
-        ]
-        for (tire, metric, speed), g in conv.groupby(["tire", "metric", "speed_kmh"], sort=False):
-            full = g[g["n_base"] == n_full].set_index("parameter")
-            half = g[g["n_base"] == n_full // 2].set_index("parameter")
-            if full["ST"].isna().all():
-                continue
-            change = (full["ST"] - half["ST"]).abs().max() if not half.empty else float("nan")
-            width = full["ST_conf"].max()
-            flag = "not converged" if (width > CI_FLAG or change > CI_FLAG) else ""
-            lines.append(f"| {tire} | {metric} | {speed:g} | {change:.3f} | {width:.3f} | {flag} |")
-        lines.append("")
-    wide = indices[(indices["S1_conf"] > CI_FLAG) | (indices["ST_conf"] > CI_FLAG)]
-    if wide.empty:
-        lines.append(f"Every S1 and ST confidence half-width is at most {CI_FLAG}.")
-    else:
-        lines.append(
-            f"{len(wide)} index rows have a confidence half-width above {CI_FLAG}; a larger N would tighten them:"
-        )
-        lines.append("")
-        for r in wide.itertuples():
-            lines.append(
-                f"- {r.metric}, {r.tire} tyre at {r.speed_kmh:g} km/h, {r.parameter}: S1 {r.S1:.3f} ± {r.S1_conf:.3f}, ST {r.ST:.3f} ± {r.ST_conf:.3f}"
-            )
-    lines.append("")
-    from .store import atomic_path
-
-    with atomic_path(out_path) as tmp:
-        tmp.write_text("\n".join(lines))
-
-
-# --- figures ------------------------------------------------------------------------------
-
-
-def draw_verification_figures(series_path, fig05, fig06, dpi=120):
-    from . import plots
-
-    series = read_table(series_path)
-    title = "Verification on z_r = 0.1 sin(2t): exact solution vs Runge-Kutta"
-    plots.verification_figure(series, ["z_s", "z_u"], fig05, title=f"Fig. 5 — {title}", dpi=dpi)
-    plots.verification_figure(series, ["v_s", "v_u"], fig06, title=f"Fig. 6 — {title}", dpi=dpi)
-
-
-def draw_speed_figures(vehicle_path, series_paths: dict, out: dict, dpi=120):
-    """Figs 8-11 (linear tyre) and the tyre-model overlay from the speeds stage.
-
-    ``series_paths`` by speed; ``out`` by figure key (fig08 ... fig11, tire_models).
-    """
-    from . import plots
-    from .model import static_tire_load
-
-    spec = load_vehicle(vehicle_path)
-    tables = {float(speed): read_table(path) for speed, path in series_paths.items()}
-    frames = {speed: table[table["tire"] == "linear"] for speed, table in tables.items()}
-    plots.tire_models_figure(tables, out["tire_models"], dpi=dpi)
-    plots.speeds_figure(
-        frames, "z_r", out["fig08"], title="Fig. 8 — double cosine road bumps seen at each speed", dpi=dpi
-    )
-    plots.speeds_figure(frames, "a_s", out["fig09"], title="Fig. 9 — vertical body acceleration", dpi=dpi)
-    plots.speeds_figure(
-        frames,
-        "f_z",
-        out["fig10"],
-        title="Fig. 10 — total vertical tyre force (linear tyre model)",
-        dpi=dpi,
-        static_load=float(static_tire_load(spec.parameters)[0]),
-    )
-    plots.speeds_figure(frames, "travel", out["fig11"], title="Fig. 11 — suspension travel", dpi=dpi)
-
-
-def draw_oat_figures(series_path, speed_kmh, out: dict, dpi=120):
-    from . import plots
-
-    series = read_table(series_path)
-    suffix = f"one parameter at a time over Table 3, {speed_kmh:g} km/h"
-    plots.oat_figure(series, "a_s", out["fig12"], title=f"Fig. 12 — body acceleration, {suffix}", dpi=dpi)
-    plots.oat_figure(series, "f_z", out["fig13"], title=f"Fig. 13 — total tyre force, {suffix}", dpi=dpi)
-    plots.oat_figure(series, "travel", out["fig14"], title=f"Fig. 14 — suspension travel, {suffix}", dpi=dpi)
-
-
-def draw_sobol_figures(
-    indices_path, s2_path, convergence_path, tire, out: dict, dpi=120, title="Sobol indices"
-):
-    """S1/ST bars, S2 heat maps and convergence of one tyre model."""
-    from . import plots
-
-    def rows(path):
-        return read_table(path, filters=[("tire", "==", tire)])
-
-    title = f"{title}, {tire} tyre"
-    plots.sobol_indices_figure(rows(indices_path), out["indices"], title=title, dpi=dpi)
-    plots.sobol_s2_figure(rows(s2_path), out["s2"], title=title, dpi=dpi)
-    plots.sobol_convergence_figure(rows(convergence_path), out["convergence"], title=title, dpi=dpi)
-
-
-def write_index_tables(indices_path, s2_path, out_html):
-    """The index tables as one HTML page for the report."""
-    from .store import atomic_path
-
-    first = read_table(indices_path)
-    second = read_table(s2_path)
-    html = [
-        "<html><head><meta charset='utf-8'><title>Sobol indices</title></head><body>",
-        "<h2>First-order and total Sobol indices (conf = confidence half-width)</h2>",
-        first.to_html(index=False, float_format=lambda v: f"{v:.4f}"),
-        "<h2>Second-order Sobol indices</h2>",
-        second.to_html(index=False, float_format=lambda v: f"{v:.4f}"),
-        "</body></html>",
-    ]
-    with atomic_path(out_html) as tmp:
-        tmp.write_text("\n".join(html))

@@ -9,6 +9,7 @@ import numpy as np
 import pyarrow.dataset as ds
 import pyarrow.parquet as pq
 import pytest
+from workflow_helpers import external_references
 
 import qvm
 from qvm import outputs
@@ -293,7 +294,11 @@ def test_report_is_self_contained_html(study):
     assert run.returncode == 0, run.stderr[-3000:]
     html = (results(study) / "report.html").read_text()
     assert html.lstrip().lower().startswith("<!doctype html") or "<html" in html[:500].lower()
-    assert "fig05_displacements.png" in html and "sobol_indices_liftoff.png" in html
+    # every figure and table is in the file itself, as a data: URI, and nothing points outside it
+    for name in ("fig05_displacements.png", "sobol_indices_liftoff.png", "indices.html", "summary.md"):
+        assert f"filename={name};base64," in html, name
+    assert external_references(html) == []
+    assert external_references((results(study) / "tables/indices.html").read_text()) == []
 
 
 def test_lint_is_clean():

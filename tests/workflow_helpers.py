@@ -12,9 +12,12 @@ N = 16 (192 runs), 3 s at 1 ms, chunks of 48 samples (4 jobs).
 
 from __future__ import annotations
 
+import base64
+import re
 import shutil
 import subprocess
 import sys
+from html.parser import HTMLParser
 from pathlib import Path
 
 import pandas as pd
@@ -138,3 +141,26 @@ def differences(expected: Path, actual: Path) -> list[str]:
 def leftover_temp_files(results: Path) -> list[Path]:
     """Temporary files of qvm.store.atomic_path that a killed writer left behind."""
     return sorted(p for p in results.rglob(".*.tmp"))
+
+
+class _References(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.found = []
+
+    def handle_starttag(self, tag, attrs):
+        self.found += [f"<{tag} {name}={value!r}>" for name, value in attrs if name in ("src", "href")]
+
+
+# an HTML page embedded in another as a data URI (how snakemake --report carries tables/*.html)
+_EMBEDDED_HTML = re.compile(r"data:text/html;[^,\"']*base64,([A-Za-z0-9+/=]+)")
+
+
+def external_references(html: str) -> list[str]:
+    """The ``src=`` and ``href=`` attributes of a page and of the pages embedded in it that point
+    to another file or address: anything but a ``data:`` URI or a ``#fragment``."""
+    parser = _References()
+    parser.feed(html)
+    pages = [base64.b64decode(payload).decode() for payload in _EMBEDDED_HTML.findall(html)]
+    found = [ref for ref in parser.found if not re.search(r"""=['"](data:|#)""", ref)]
+    return found + [ref for page in pages for ref in external_references(page)]

@@ -142,7 +142,5 @@ rule summary:
         f"{LOGS}/summary.log",
     conda:
         "../envs/qvm.yaml"
-    params:
-        speeds=config["speeds_kmh"],
     script:
         f"{SCRIPTS}/summary.py"

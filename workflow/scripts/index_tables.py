@@ -1,8 +1,8 @@
-# Index tables for the report: qvm.study.write_index_tables.
+# Index tables for the report: qvm.report.write_index_tables.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.study import write_index_tables  # noqa: E402
+from qvm.report import write_index_tables  # noqa: E402
 
 write_index_tables(snakemake.input.indices, snakemake.input.s2, snakemake.output.html)  # noqa: F821

@@ -1,15 +1,14 @@
-# The human-readable summary: qvm.study.write_summary.
+# The human-readable summary: qvm.report.write_summary.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.study import write_summary  # noqa: E402
+from qvm.report import write_summary  # noqa: E402
 
 write_summary(
     snakemake.input.vehicle,  # noqa: F821
     snakemake.input.metrics,  # noqa: F821
     snakemake.input.indices,  # noqa: F821
-    snakemake.params.speeds,  # noqa: F821
     snakemake.output.summary,  # noqa: F821
     sobol_metrics_path=snakemake.input.sobol_metrics,  # noqa: F821
     convergence_path=snakemake.input.convergence,  # noqa: F821

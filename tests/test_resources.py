@@ -1,0 +1,112 @@
+"""The resource model of a Sobol chunk job (qvm.resources): its batches and its requests."""
+
+import ast
+import copy
+import itertools
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from qvm import resources
+from qvm.config import decimation, load_config
+from qvm.solve import layout
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def paper_config():
+    return load_config(ROOT / "config" / "config.yaml")
+
+
+def _with(config, chunk_size=None, rate=None):
+    config = copy.deepcopy(config)
+    if chunk_size is not None:
+        config["sobol"]["chunk_size"] = chunk_size
+    if rate is not None:
+        config["sobol"]["timeseries_rate_hz"] = rate
+    return config
+
+
+def test_lanes_are_imported_from_the_solver_layout_not_copied():
+    tree = ast.parse(Path(resources.__file__).read_text())
+    assigned = {
+        target.id
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Assign)
+        for target in node.targets
+        if isinstance(target, ast.Name)
+    }
+    imported = {
+        (node.module, alias.name)
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom)
+        for alias in node.names
+    }
+    assert "LANES" not in assigned and ("solve.layout", "LANES") in imported
+    assert resources.LANES == layout.LANES
+
+
+def test_one_bytes_per_point_constant_serves_the_batch_and_the_request(paper_config, monkeypatch):
+    # the workflow rules hold no copy of it ...
+    for path in (ROOT / "workflow" / "rules").glob("*.smk"):
+        text = path.read_text()
+        assert "PER_POINT" not in text and "210e-6" not in text, path
+    # ... and doubling it doubles the series term of the request and halves the batch
+    small = _with(paper_config, chunk_size=256, rate=50)  # 256 runs x 601 points: one batch
+    base = resources.BASE_MB + resources.MB_PER_SAMPLE * 256
+    series_mb = resources.sobol_chunk_peak_mb(small) - base
+    runs = resources.series_batch_runs(601)
+    monkeypatch.setattr(resources, "SERIES_BYTES_PER_POINT", 2 * resources.SERIES_BYTES_PER_POINT)
+    assert resources.sobol_chunk_peak_mb(small) - base == pytest.approx(2 * series_mb, rel=1e-12)
+    assert abs(resources.series_batch_runs(601) - runs / 2) <= resources.LANES
+
+
+@pytest.mark.parametrize("points", [2, 151, 601, 12001, 10**7])
+def test_series_batch_is_whole_lanes_within_the_budget(points):
+    runs = resources.series_batch_runs(points)
+    assert runs % resources.LANES == 0 and runs >= resources.LANES
+    assert (
+        runs == resources.LANES
+        or runs * points * resources.SERIES_BYTES_PER_POINT <= resources.SERIES_BATCH_BYTES
+    )
+
+
+def test_memory_grows_with_the_series_rate_and_is_capped_by_the_batch(paper_config):
+    # chunks of 4096 runs (whole lanes) of 12 s at 1 ms: the whole chunk is one batch up to 5 Hz
+    config = _with(paper_config, chunk_size=4096)
+    rates = [0, 1, 2, 5, 10, 25, 50, 100, 200, 500, 1000]  # [Hz], each a whole decimation of 1 kHz
+    configs = [_with(config, rate=rate) for rate in rates]
+    peaks = [resources.sobol_chunk_peak_mb(c) for c in configs]
+    points = [resources.stored_points(c["simulation"], decimation(c)) for c in configs]
+    base = resources.BASE_MB + resources.MB_PER_SAMPLE * 4096
+    cap = base + resources.SERIES_BATCH_BYTES / 1e6
+    one_batch = [
+        p for p, n in zip(peaks, points, strict=True) if 4096 * n * resources.SERIES_BYTES_PER_POINT <= 96e6
+    ]
+    assert peaks[0] == pytest.approx(base) and len(one_batch) == 4
+    assert all(a < b for a, b in itertools.pairwise(one_batch))  # grows with the rate ...
+    assert all(p <= cap for p in peaks)  # ... up to the batch
+    requests = [resources.sobol_chunk_resources(c)["mem_mb"] for c in configs]
+    assert requests[0] < max(requests)
+    assert max(requests) <= resources.MEMORY_STEP_MB * math.ceil(
+        resources.MEMORY_MARGIN * cap / resources.MEMORY_STEP_MB
+    )
+
+
+def test_the_paper_study_asks_what_the_readme_says(paper_config):
+    # README "Scaling out": 768 MB and 17 min per chunk, twice that on the retry
+    assert resources.sobol_chunk_resources(paper_config) == {"mem_mb": 768, "runtime": 17}
+    assert resources.sobol_chunk_resources(paper_config, attempt=2) == {"mem_mb": 1536, "runtime": 34}
+    assert resources.chunk_count(paper_config["sobol"]) == 1  # 12288 samples, chunks of 65536
+    assert resources.chunk_count({**paper_config["sobol"], "chunk_size": 5000}) == 3
+
+
+def test_the_resource_model_imports_without_numba():
+    # the Snakefile imports it on every workflow start; numba belongs to the jobs that simulate
+    code = "import sys, qvm.resources; print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
