@@ -266,7 +266,8 @@ def _build_wheel(repo_root, out):
         str(repo_root),
     ]
     proc = subprocess.run(command, capture_output=True, text=True, timeout=600)
-    if proc.returncode != 0 and not offline:
+    unreachable = ("Could not find a version", "No matching distribution", "NewConnectionError")
+    if proc.returncode != 0 and not offline and any(text in proc.stderr for text in unreachable):
         pytest.skip(f"{requires} is needed to build the wheel and could not be fetched: {proc.stderr[-500:]}")
     assert proc.returncode == 0, proc.stderr
     return next(out.glob("qvm-*.whl"))
