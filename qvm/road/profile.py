@@ -137,7 +137,7 @@ class SampledProfile(Road):
     def moving_average(self, base_length=MOVING_AVERAGE_BASE) -> SampledProfile:
         """The moving average of ASTM E1926, section 8.2, over ``base_length``.
 
-        k = max(1, round(base_length / dx)) consecutive samples are averaged; an irregular
+        k = max(1, nint(base_length / dx)) consecutive samples are averaged (halves up); an irregular
         profile is first resampled at its median interval (:meth:`resampled`). The profile
         loses k - 1 samples; each average is placed at the centre of its window, so ``offset``
         grows by (k - 1) dx / 2 and the road keeps its place in the source's coordinates.
@@ -149,7 +149,7 @@ class SampledProfile(Road):
         """
         uniform = self if self.spacing is not None else self.resampled()
         dx = uniform.spacing
-        k = max(1, int(round(base_length / dx)))
+        k = max(1, int(np.floor(base_length / dx + 0.5)))  # nint of the standard: halves round up
         if uniform.distance.size - k + 1 < 2:
             raise RoadError(
                 f"{self.where}: the {base_length} m moving average needs at least {k + 1} samples "

@@ -1,0 +1,114 @@
+"""qvm.iri: ASTM E1926 IRI against the Golden Car's analytic response to sine profiles.
+
+The independent truth: on a sine profile z = a sin(2 pi x / lambda) the Golden Car at V settles
+into a sine of suspension travel of amplitude a |H(f)|, f = V / lambda, H = (z_s - z_u) / z_r
+from the 2x2 solve of the model (conftest ``Truth.transfer``). Its rate over V, rectified and
+averaged over whole periods, is (2 / pi) (2 pi / lambda) a |H(f)|, scaled by the gain of the
+250 mm moving average on that wavelength. The standard's discrete rules (zero-order hold on
+the slope, sample averages) differ from this by O((2 pi dx / lambda)^2 / 12): 0.13 % at
+lambda = 0.5 m and dx = 1 cm.
+"""
+
+import numpy as np
+import pytest
+
+from qvm.iri import GOLDEN_CAR, IRI_SPEED_KMH, golden_car_transition, iri
+from qvm.road import KMH, RoadError, SampledProfile
+
+DX = 0.01  # [m]
+AMPLITUDE = 0.005  # [m]
+LENGTH = 1000.0  # [m]
+SEGMENT = 100.0  # [m], a whole number of periods of every wavelength below
+WAVELENGTHS = (0.5, 1.0, 2.0, 5.0, 10.0, 20.0)  # [m]: wheel hop (~2 m) and body bounce (~15 m) between
+
+
+def _analytic_iri(truth, wavelength, dx, amplitude=AMPLITUDE):
+    omega = 2 * np.pi * IRI_SPEED_KMH * KMH / wavelength
+    z_u, z_s = truth.transfer(GOLDEN_CAR, omega)
+    theta = 2 * np.pi * dx / wavelength
+    k = max(1, int(np.floor(0.25 / dx + 0.5)))
+    moving_average = np.sin(k * theta / 2) / (k * np.sin(theta / 2))
+    return 1000 * (2 / np.pi) * amplitude * (2 * np.pi / wavelength) * abs(moving_average) * abs(z_s - z_u)
+
+
+def _sine(wavelength, dx=DX, length=LENGTH, amplitude=AMPLITUDE):
+    x = np.arange(int(round(length / dx)) + 1) * dx
+    return SampledProfile(x, amplitude * np.sin(2 * np.pi * x / wavelength))
+
+
+@pytest.mark.parametrize("wavelength", WAVELENGTHS, ids=[f"{w} m" for w in WAVELENGTHS])
+def test_iri_of_a_sine_is_the_golden_cars_steady_response(truth, wavelength):
+    result = iri(_sine(wavelength), SEGMENT)
+    expected = _analytic_iri(truth, wavelength, DX)
+    # segments 2..9: the first holds the start-up transient, the last loses the moving
+    # average's 24 samples (not whole periods); 0.3 % covers the O(theta^2) of the docstring
+    np.testing.assert_allclose(result.iri[1:-1], expected, rtol=3e-3)
+
+
+def test_a_constant_slope_has_zero_iri():
+    """The initial state from the first 11 m is the steady state of a straight ramp."""
+    x = np.arange(5001) * 0.05
+    result = iri(SampledProfile(x, 0.02 * x - 0.3), 50.0)
+    np.testing.assert_allclose(result.iri, 0.0, atol=1e-9)
+
+
+def test_iri_is_homogeneous_and_ignores_sign():
+    base = iri(_sine(2.0, length=200.0), 50.0).iri
+    profile = _sine(2.0, length=200.0)
+    scaled = iri(SampledProfile(profile.distance, -3 * profile.height), 50.0).iri
+    np.testing.assert_allclose(scaled, 3 * base, rtol=1e-12)
+
+
+def test_segments_partial_last_and_offset():
+    x = 250.0 + np.arange(2501) * 0.1  # 250 m to 500 m in the file's coordinates
+    profile = SampledProfile(x, 0.002 * np.sin(2 * np.pi * x / 3.0), allow_offset=True)
+    result = iri(profile, 100.0)
+    np.testing.assert_allclose(result.start, [250.0, 350.0, 450.0])
+    np.testing.assert_allclose(result.end, [350.0, 450.0, 500.0])
+    whole = iri(profile)
+    assert whole.start.tolist() == [250.0] and whole.end.tolist() == [500.0]
+    # the whole profile's IRI is the sample-weighted mean of its segments'
+    weights = np.array([1000, 1000, 500])
+    assert whole.iri[0] == pytest.approx(np.average(result.iri, weights=weights), rel=1e-3)
+    assert result.records()[2] == {"start": 450.0, "end": 500.0, "iri": pytest.approx(result.iri[2])}
+
+
+def test_irregular_spacing_is_resampled(truth):
+    rng = np.random.default_rng(3)
+    x = np.sort(np.concatenate([[0.0, 300.0], rng.uniform(0, 300.0, 12000)]))
+    irregular = SampledProfile(x, AMPLITUDE * np.sin(2 * np.pi * x / 10.0))
+    result = iri(irregular, 100.0)
+    # resampled at the median interval (~2.5 cm) by linear interpolation: chords of a 10 m
+    # wave at < 10 cm spacing err by < 0.05 %
+    assert result.iri[1] == pytest.approx(_analytic_iri(truth, 10.0, 300.0 / 12001), rel=3e-3)
+
+
+def test_reference_profile(data_dir):
+    """tests/data/iri/sine_5m.csv: its header gives the analytic IRI, 4.66021 m/km."""
+    result = iri(SampledProfile.from_csv(data_dir / "iri" / "sine_5m.csv"), 50.0)
+    np.testing.assert_allclose(result.iri[1:-1], 4.66021, rtol=1e-3)
+
+
+def test_transition_is_the_exact_zero_order_hold():
+    """Over one interval S = expm(A dt); from rest, a unit slope held for dt gives P."""
+    import scipy.integrate
+    import scipy.linalg
+
+    dx = 0.25
+    S, P = golden_car_transition(dx)
+    k_s, c, k_t, m_s, m_u = GOLDEN_CAR
+    A = np.array(
+        [[0, 0, 1, 0], [0, 0, 0, 1], [-(k_s + k_t) / m_u, k_s / m_u, -c / m_u, c / m_u], [k_s, -k_s, c, -c]]
+    )
+    dt = dx / (IRI_SPEED_KMH * KMH)
+    np.testing.assert_allclose(S, scipy.linalg.expm(A * dt), rtol=1e-12, atol=1e-15)
+    b = np.array([0, 0, k_t / m_u, 0])
+    held = scipy.integrate.solve_ivp(lambda t, z: A @ z + b, (0, dt), np.zeros(4), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(P, held.y[:, -1], rtol=1e-8, atol=1e-14)
+
+
+def test_short_profile_and_bad_segment_are_refused():
+    with pytest.raises(RoadError, match="at least 11 m of profile"):
+        iri(SampledProfile(np.arange(41) * 0.25, np.zeros(41)))
+    with pytest.raises(RoadError, match="'segment_length' must be > 0 m"):
+        iri(_sine(2.0, length=50.0), 0.0)
