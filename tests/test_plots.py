@@ -18,7 +18,9 @@ from matplotlib.font_manager import FontProperties  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
 from qvm import plots  # noqa: E402
+from qvm.columns import METRIC_UNITS  # noqa: E402
 from qvm.parameters import PARAMETER_NAMES  # noqa: E402
+from qvm.plots import artists, layout  # noqa: E402
 
 SPEEDS = (10.0, 20.0, 40.0)
 METRICS = (
@@ -201,7 +203,7 @@ def check_layout(fig):
 def figures(monkeypatch):
     """The figures the plots functions save, checked before they are written and closed."""
     saved = []
-    save = plots._save
+    save = layout.save
 
     def checked_save(fig, path, dpi):
         fig.set_dpi(dpi)
@@ -209,7 +211,7 @@ def figures(monkeypatch):
         saved.append(fig)
         return save(fig, path, dpi)
 
-    monkeypatch.setattr(plots, "_save", checked_save)
+    monkeypatch.setattr(layout, "save", checked_save)
     return saved
 
 
@@ -236,7 +238,7 @@ def test_sobol_figures(figures, tmp_path, metrics, dpi):
     # every panel, titled and labelled
     assert sum(ax.axison for ax in indices.axes) == len(metrics)
     assert [ax.get_title() for ax in indices.axes[: len(metrics)]] == [
-        f"{m} [{plots.METRIC_UNITS[m]}]" for m in metrics
+        f"{m} [{METRIC_UNITS[m]}]" for m in metrics
     ]
     assert all(ax.get_ylabel() == "Sobol index [-]" for ax in indices.axes[: len(metrics)])
     labels = [t.get_text() for t in indices.legends[0].get_texts()]
@@ -293,7 +295,7 @@ def test_speed_figures(figures, tmp_path):
     assert len(tire_models.axes) == 9
     assert [ax.get_title() for ax in tire_models.axes[:3]] == ["10 km/h", "20 km/h", "40 km/h"]
     assert [ax.get_ylabel() for ax in tire_models.axes[::3]] == [
-        plots._label(c) for c in ("a_s", "f_z", "travel")
+        layout.label(c) for c in ("a_s", "f_z", "travel")
     ]
     assert (
         len(figures[3].get_axes()[0].get_legend().get_texts()) == len(SPEEDS) + 2
@@ -305,7 +307,7 @@ def test_verification_figures(figures, tmp_path):
     plots.verification_figure(series, ["z_s", "z_u"], tmp_path / "fig05.png", title="Fig. 5 — exact vs RK4")
     plots.verification_figure(series, ["v_s", "v_u"], tmp_path / "fig06.png", title="Fig. 6 — exact vs RK4")
     assert _is_png(tmp_path / "fig05.png") and _is_png(tmp_path / "fig06.png")
-    assert [ax.get_ylabel() for ax in figures[1].axes] == [plots._label("v_s"), plots._label("v_u")]
+    assert [ax.get_ylabel() for ax in figures[1].axes] == [layout.label("v_s"), layout.label("v_u")]
 
 
 def test_st_comparison_figure(figures, tmp_path):
@@ -322,7 +324,7 @@ def test_st_comparison_figure(figures, tmp_path):
 
 
 # --- the data drawn ---------------------------------------------------------------------------
-# The Sobol figures draw with collections rather than ax.bar / ax.errorbar (see qvm.plots): these
+# The Sobol figures draw with collections rather than ax.bar / ax.errorbar (see qvm.plots.artists): these
 # tests read the bars, error bars, lines, markers and cells back and compare them with the table.
 
 
@@ -410,7 +412,7 @@ def test_sobol_s2_figure_draws_the_table(figures, tmp_path):
             (labels,) = [c for c in ax.collections if isinstance(c, PathCollection)]
             cells = dict(zip(map(tuple, labels.get_offsets().astype(int)), labels.get_paths(), strict=True))
             for row, col, value in zip(rows, cols, expected["S2"], strict=True):
-                outline = plots._centred_text_path(f"{value:.2f}", font)  # the same cached computation
+                outline = artists.centred_text_path(f"{value:.2f}", font)  # the same cached computation
                 np.testing.assert_array_equal(cells[(col, row)].vertices, outline.vertices)
     vmax = max(0.05, np.abs(table["S2"]).max())  # colour scale symmetric about 0
     assert fig.axes[-1].get_ylim() == pytest.approx((-vmax, vmax))

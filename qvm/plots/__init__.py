@@ -1,0 +1,30 @@
+"""The figures of a study: the paper's Figs 5-14 (:mod:`.paper`) and the Sobol index charts
+(:mod:`.sobol`), on a shared layout (:mod:`.layout`) and fast collections (:mod:`.artists`).
+
+Every function takes tables as read from the results layout and writes one PNG.
+"""
+
+import matplotlib
+
+matplotlib.use("Agg")  # before pyplot is imported by the modules below: figures are files, no screen
+
+from .layout import LABELS  # noqa: E402
+from .paper import oat_figure, speeds_figure, tire_models_figure, verification_figure  # noqa: E402
+from .sobol import (  # noqa: E402
+    sobol_convergence_figure,
+    sobol_indices_figure,
+    sobol_s2_figure,
+    st_comparison_figure,
+)
+
+__all__ = [
+    "verification_figure",
+    "speeds_figure",
+    "tire_models_figure",
+    "oat_figure",
+    "sobol_indices_figure",
+    "sobol_s2_figure",
+    "sobol_convergence_figure",
+    "st_comparison_figure",
+    "LABELS",
+]
