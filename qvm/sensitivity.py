@@ -12,6 +12,7 @@ runs them through this module's path.
 from __future__ import annotations
 
 import itertools
+from statistics import NormalDist
 
 import numpy as np
 import pandas as pd
@@ -156,29 +157,31 @@ def sobol_indices(
         first_total = pd.DataFrame({"parameter": names, "S1": nan, "S1_conf": nan, "ST": nan, "ST_conf": nan})
         return first_total, pd.DataFrame({**pair_columns, "S2": np.nan, "S2_conf": np.nan})
 
+    (s1, st, s2), (A, B, AB, BA) = _point_estimates(Y, D, N, second_order, pairs)
+    r = np.random.default_rng(seed).integers(N, size=(N, num_resamples))  # SALib's resamples
+    resampled = _bootstrap(A, B, AB, BA if with_s2 else None, pairs, r)
+    z = NormalDist().inv_cdf(0.5 + conf_level / 2)  # SALib: scipy.stats.norm.ppf, equal to rounding
+    s1_conf, st_conf, s2_conf = (z * estimates.std(axis=0, ddof=1) for estimates in resampled)
+    first_total = pd.DataFrame(
+        {"parameter": names, "S1": s1, "S1_conf": s1_conf, "ST": st, "ST_conf": st_conf}
+    )
+    return first_total, pd.DataFrame({**pair_columns, "S2": s2, "S2_conf": s2_conf})
+
+
+def _point_estimates(Y, D, N, second_order, pairs):
+    """S1, ST and S2 by SALib's estimators, as ``SALib.analyze.sobol.analyze`` computes them.
+
+    Returns the estimates (shapes (D,), (D,), (pairs,)) and the standardised output split into
+    A, B (N,), AB and BA (N, D; BA None without a second-order design).
+    """
     from SALib.analyze import sobol as salib_sobol  # SALib pulls in scipy.stats: import on use
-    from scipy.stats import norm
 
     Y = (Y - Y.mean()) / Y.std()  # as SALib's analyze: its estimators expect a standardised output
     A, B, AB, BA = salib_sobol.separate_output_values(Y, D, N, second_order)
     s1 = np.array([salib_sobol.first_order(A, AB[:, j], B) for j in range(D)])
     st = np.array([salib_sobol.total_order(A, AB[:, j], B) for j in range(D)])
     s2 = np.array([salib_sobol.second_order(A, AB[:, j], AB[:, k], BA[:, j], B) for j, k in pairs])
-
-    r = np.random.default_rng(seed).integers(N, size=(N, num_resamples))  # SALib's resamples
-    boot_s1, boot_st, boot_s2 = _bootstrap(A, B, AB, BA if with_s2 else None, pairs, r)
-    z = norm.ppf(0.5 + conf_level / 2)
-    first_total = pd.DataFrame(
-        {
-            "parameter": names,
-            "S1": s1,
-            "S1_conf": z * boot_s1.std(axis=0, ddof=1),
-            "ST": st,
-            "ST_conf": z * boot_st.std(axis=0, ddof=1),
-        }
-    )
-    second = pd.DataFrame({**pair_columns, "S2": s2, "S2_conf": z * boot_s2.std(axis=0, ddof=1)})
-    return first_total, second
+    return (s1, st, s2), (A, B, AB, BA)
 
 
 def _check_analysis(seed, second_order, with_s2, num_resamples, conf_level) -> int:
