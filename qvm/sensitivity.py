@@ -222,8 +222,9 @@ def _bootstrap(A, B, AB, BA, pairs, r):
     resample's mean of a term is ``counts @ term / N``, where ``counts[i]`` is how often sample
     i was drawn. So the resamples of all indices are one matrix product of the counts (R x N)
     with the terms (N x K). Measured on the Sobol' G function (N = 1024, five parameters, second
-    order, 500 resamples, seed 8608; best of several runs on a shared two-core machine):
-    :func:`sobol_indices` 7 ms, ``SALib.analyze.sobol.analyze`` 0.44-0.49 s, 64-70 times faster.
+    order, 500 resamples, seed 8608; one BLAS thread, best of 7 and of 3 calls on a shared two-core
+    machine): :func:`sobol_indices` 7-8 ms, ``SALib.analyze.sobol.analyze`` 0.44-0.54 s, 64-71
+    times faster.
     The Sobol stage calls it once per metric, tyre model and speed, and its convergence
     diagnostics once more per smaller sample size.
     ``tests/test_sensitivity.py`` checks every resampled estimate against SALib's estimators
