@@ -27,6 +27,11 @@ _EXPORTS = {
     "SampledProfile": "road",
     "SineInTime": "road",
     "paper_road": "road",
+    "ISO8608Road": "road",
+    "ISO8608Spectrum": "road",
+    "stationary_rms": "spectral",
+    "comfort_metrics": "comfort",
+    "comfort_label": "comfort",
     "SimulationResult": "solve",
     "simulate": "solve",
 }
