@@ -1,13 +1,31 @@
-"""The compiled force laws of the nonlinear elements (DESIGN.md section 3).
+"""The compiled force laws of suspension and tyre (docs/design.md, section 3).
 
-Inlined into the integrators of :mod:`qvm.solve` and into :func:`qvm.outputs.fill_channels`; the arrays that describe them are a :class:`qvm.model.ForceModel`.
+Inlined into the kernels of :mod:`qvm.solve` and into :func:`qvm.outputs.fill_channels`, so
+every integrator evaluates the same laws; the arrays that describe the nonlinear ones are a
+:class:`qvm.model.ForceModel` (stops laid out as in :mod:`qvm.solve.layout`).
 """
 
 from __future__ import annotations
 
 from numba import njit
 
-__all__ = ["damper_per_unit", "stop_force", "suspension_force", "tire_force"]
+from .solve.layout import (
+    BUMP_CUBIC,
+    BUMP_GAP,
+    BUMP_STIFFNESS,
+    REBOUND_CUBIC,
+    REBOUND_GAP,
+    REBOUND_STIFFNESS,
+)
+
+__all__ = [
+    "contact_force",
+    "damper_per_unit",
+    "linear_suspension_force",
+    "stop_force",
+    "suspension_force",
+    "tire_force",
+]
 
 
 @njit(cache=True, inline="always")
@@ -41,14 +59,37 @@ def suspension_force(compression, velocity, k_s, c_d, nodes_v, nodes_phi, stops)
     return (
         k_s * compression
         + c_d * damper_per_unit(velocity, nodes_v, nodes_phi)
-        + stop_force(compression, stops[0], stops[1], stops[2])
-        - stop_force(-compression, stops[3], stops[4], stops[5])
+        + stop_force(compression, stops[BUMP_GAP], stops[BUMP_STIFFNESS], stops[BUMP_CUBIC])
+        - stop_force(-compression, stops[REBOUND_GAP], stops[REBOUND_STIFFNESS], stops[REBOUND_CUBIC])
     )
 
 
 @njit(cache=True, inline="always")
+def linear_suspension_force(compression, velocity, k_s, c_d):
+    """The paper's linear spring and damper, k_s (z_u - z_s) + c_d (v_u - v_s). [N]
+
+    :func:`suspension_force` of the linear suspension in closed form (no node search, no stops),
+    for the exact method, whose suspension is linear by construction.
+    """
+    return k_s * compression + c_d * velocity
+
+
+@njit(cache=True, inline="always")
+def contact_force(f_static, k_t, z_r, z_u):
+    """The contact function F_static + k_t (z_r - z_u): the linear tyre's total force. [N]
+
+    f_static is the static tyre load g (m_s + m_u) [N]; the tyre is off the road while the
+    function is negative (see :func:`tire_force`).
+    """
+    return f_static + k_t * (z_r - z_u)
+
+
+@njit(cache=True, inline="always")
 def tire_force(contact, liftoff):
-    """Total vertical tyre force from the contact function F_static + k_t (z_r - z_u). [N]"""
+    """Total vertical tyre force from the contact function of :func:`contact_force`. [N]
+
+    The linear tyre returns it as it is; the lift-off tyre (``liftoff``) only pushes.
+    """
     if liftoff and contact < 0.0:
         return 0.0
     return contact

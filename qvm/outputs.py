@@ -1,6 +1,6 @@
 """Derived channels and scalar metrics of a quarter-vehicle run.
 
-Channels (DESIGN.md section 2): accelerations from the equations of motion, the dynamic
+Channels (docs/design.md, section 2): accelerations from the equations of motion, the dynamic
 tyre force f_tire = k_t (z_r - z_u), the total vertical tyre force of eq. (16) in [1]_
 f_z = g (m_s + m_u) + f_tire, and the suspension travel of eq. (17), z_s - z_u.
 
@@ -25,8 +25,8 @@ is the array version, used for the reference integrators and to check the solver
 
 References
 ----------
-.. [1] Lajqi, S. et al. (2012). Modeling, simulation and sensitive analyzing of the terrain
-   vehicle suspension system.
+.. [1] Lajqi, S., Gugler, J., Lajqi, N., Shala, A., Likaj, R. (2012). Modeling, simulation and
+   sensitive analyzing of the terrain vehicle suspension system.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ import numpy as np
 from numba import njit
 
 from .columns import CHANNEL_UNITS, METRIC_DESCRIPTIONS, METRIC_NAMES, METRIC_UNITS
-from .forces import suspension_force, tire_force
+from .forces import contact_force, linear_suspension_force, suspension_force, tire_force
 from .model import GRAVITY, force_model
 from .parameters import as_batch
 
@@ -57,12 +57,12 @@ N_METRICS = len(METRIC_NAMES)
 _PEAK_ACC, _SUM_SQ_ACC, _PEAK_FTIRE, _MIN_FZ, _MAX_TRAVEL, _LOSS_S, _LOSS_EVENTS = range(N_METRICS)
 
 
-# rows of the array fill_channels writes, in DESIGN.md order; "contact" is dropped before storing
+# rows of the array fill_channels writes, in the order of docs/design.md, section 2; "contact" is dropped before storing
 _CHANNEL_ROWS = ("z_r", "z_u", "z_s", "v_u", "v_s", "a_u", "a_s", "f_tire", "f_z", "travel", "contact")
 
 
 def channels(params, timepts, z_r, states, forces=None, dtype=np.float64):
-    """All time-series channels of DESIGN.md section 2.
+    """All time-series channels of docs/design.md, section 2.
 
     Parameters
     ----------
@@ -109,20 +109,19 @@ def fill_channels(params, z_r, states, linear, nodes_v, nodes_phi, stops, liftof
 
     params : (n_runs, 5); z_r : (n_t,); states : (n_runs, n_t, 4); out : (11, n_runs, n_t) of
     any float type, written in the order of ``_CHANNEL_ROWS``. ``linear``: the paper's spring,
-    damper and tyre, in closed form; otherwise the force laws of :mod:`qvm.forces`.
+    damper and tyre, in closed form; otherwise the nonlinear force laws of :mod:`qvm.forces`.
     """
     for r in range(states.shape[0]):
         k_s, c_d, k_t, m_s, m_u = params[r, 0], params[r, 1], params[r, 2], params[r, 3], params[r, 4]
         f_static = GRAVITY * (m_s + m_u)
         for k in range(states.shape[1]):
             z_u, z_s, v_u, v_s = states[r, k, 0], states[r, k, 1], states[r, k, 2], states[r, k, 3]
-            if linear:
-                suspension = k_s * (z_u - z_s) + c_d * (v_u - v_s)  # spring + damper on the body [N]
+            contact = contact_force(f_static, k_t, z_r[k], z_u)
+            if linear:  # spring + damper on the body, and the dynamic tyre force [N]
+                suspension = linear_suspension_force(z_u - z_s, v_u - v_s, k_s, c_d)
                 f_tire = k_t * (z_r[k] - z_u)
-                contact = f_static + f_tire
             else:
                 suspension = suspension_force(z_u - z_s, v_u - v_s, k_s, c_d, nodes_v, nodes_phi, stops)
-                contact = f_static + k_t * (z_r[k] - z_u)
                 f_tire = tire_force(contact, liftoff) - f_static
             out[0, r, k] = z_r[k]
             out[1, r, k] = z_u

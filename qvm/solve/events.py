@@ -15,6 +15,25 @@ from numba import njit, prange
 from .. import forces, outputs
 from ..model import GRAVITY, ForceModel
 from .base import Problem, allocate, compiled_output
+from .layout import (
+    BUMP_GAP,
+    BUMP_STIFFNESS,
+    C_D,
+    F_STATIC,
+    INV_M_S,
+    INV_M_U,
+    K_S,
+    K_T,
+    M_S,
+    M_U,
+    N_RUN_PARAMS,
+    REBOUND_GAP,
+    REBOUND_STIFFNESS,
+    SWITCH_BUMP,
+    SWITCH_CONTACT,
+    SWITCH_KINKS,
+    SWITCH_REBOUND,
+)
 
 __all__ = [
     "OMEGA_H_MAX",
@@ -66,9 +85,23 @@ def substeps_per_run(problem: Problem) -> np.ndarray:
 
 
 def pack_run_params(p):
-    """k_s, c_d, k_t, m_s, m_u, F_static, 1/m_s, 1/m_u of each run, shape (n_runs, 8)."""
+    """k_s, c_d, k_t, m_s, m_u, F_static, 1/m_s, 1/m_u of each run, as laid out in :mod:`.layout`.
+
+    Parameters
+    ----------
+    p : ndarray, shape (n_runs, 5)
+
+    Returns
+    -------
+    ndarray, shape (n_runs, N_RUN_PARAMS)
+    """
     p = np.atleast_2d(p)
-    return np.ascontiguousarray(np.column_stack([p, GRAVITY * (p[:, 3] + p[:, 4]), 1 / p[:, 3], 1 / p[:, 4]]))
+    packed = np.empty((p.shape[0], N_RUN_PARAMS))
+    packed[:, K_S : M_U + 1] = p
+    packed[:, F_STATIC] = GRAVITY * (p[:, M_S] + p[:, M_U])
+    packed[:, INV_M_S] = 1 / p[:, M_S]
+    packed[:, INV_M_U] = 1 / p[:, M_U]
+    return packed
 
 
 def auto_substeps(p, forces: ForceModel, dt) -> np.ndarray:
@@ -84,7 +117,7 @@ def auto_substeps(p, forces: ForceModel, dt) -> np.ndarray:
     ndarray of int64, shape (n_runs,)
     """
     k_s, _, k_t, _, m_u = p.T
-    stop_k = max(forces.stops[1], forces.stops[4])
+    stop_k = max(forces.stops[BUMP_STIFFNESS], forces.stops[REBOUND_STIFFNESS])
     omega_max = np.sqrt((k_s + k_t + stop_k) / m_u)
     return np.maximum(1, np.ceil(omega_max * dt / OMEGA_H_MAX)).astype(np.int64)
 
@@ -96,9 +129,10 @@ def accelerations(z_u, z_s, v_u, v_s, z_r, pr, nodes_v, nodes_phi, stops, liftof
     The one derivative of the nonlinear model, used by :func:`rk4_step` and by the solve_ivp
     right-hand side; pr as made by :func:`pack_run_params`, z_r the road height [m].
     """
-    f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
-    f_tire = forces.tire_force(pr[5] + pr[2] * (z_r - z_u), liftoff) - pr[5]
-    return (f_tire - f_susp) * pr[7], f_susp * pr[6]  # pr[6], pr[7] = 1/m_s, 1/m_u
+    f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[K_S], pr[C_D], nodes_v, nodes_phi, stops)
+    contact = forces.contact_force(pr[F_STATIC], pr[K_T], z_r, z_u)
+    f_tire = forces.tire_force(contact, liftoff) - pr[F_STATIC]
+    return (f_tire - f_susp) * pr[INV_M_U], f_susp * pr[INV_M_S]
 
 
 @njit(cache=True, inline="always")
@@ -136,13 +170,13 @@ def _rk4_on_ramp(z_u, z_s, v_u, v_s, s, h, u0, slope, pr, nodes_v, nodes_phi, st
 @njit(cache=True, inline="always")
 def _switch(i, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
     """Switching function i: 0 tyre contact [N], 1 bump stop, 2 rebound stop [m], 3+ damper kinks [m/s]."""
-    if i == 0:
-        return pr[5] + pr[2] * (z_r - z_u)
-    if i == 1:
-        return (z_u - z_s) - stops[0]
-    if i == 2:
-        return (z_s - z_u) - stops[3]
-    return (v_u - v_s) - kinks[i - 3]
+    if i == SWITCH_CONTACT:
+        return forces.contact_force(pr[F_STATIC], pr[K_T], z_r, z_u)
+    if i == SWITCH_BUMP:
+        return (z_u - z_s) - stops[BUMP_GAP]
+    if i == SWITCH_REBOUND:
+        return (z_s - z_u) - stops[REBOUND_GAP]
+    return (v_u - v_s) - kinks[i - SWITCH_KINKS]
 
 
 @njit(cache=True, inline="always")
@@ -255,30 +289,32 @@ def _events_kernel(
     Every step is first taken plainly; only a step over which a switching function changes
     sign is redone by :func:`step_with_events`.
 
-    run_params : (n_runs, 8) of :func:`pack_run_params`; u : (n_steps + 1,) road,
+    run_params : (n_runs, N_RUN_PARAMS) of :func:`pack_run_params`; u : (n_steps + 1,) road,
     linear between samples; states : (n_runs, n_out, 4) or (n_runs, 0, 4); metric_array :
     (n_runs, N_METRICS), written.
     """
+    # ~65 lines in one kernel: the run's state lives in scalars across the step, substep and
+    # metric updates; split into functions it would travel through arrays in the hot loop.
     n = u.shape[0]
     keep = states.shape[1] > 0
-    n_switch = 3 + kinks.shape[0]
+    n_switch = SWITCH_KINKS + kinks.shape[0]
     for r in prange(run_params.shape[0]):
         pr = run_params[r]
         n_sub = substeps[r]
         h = dt / n_sub
         active = np.ones(n_switch, dtype=np.bool_)
-        active[0] = liftoff
-        active[1] = np.isfinite(stops[0])
-        active[2] = np.isfinite(stops[3])
+        active[SWITCH_CONTACT] = liftoff
+        active[SWITCH_BUMP] = np.isfinite(stops[BUMP_GAP])
+        active[SWITCH_REBOUND] = np.isfinite(stops[REBOUND_GAP])
         g = np.zeros(n_switch)
         x = x0[r].copy()
         z_u, z_s, v_u, v_s = x[0], x[1], x[2], x[3]
         _any_switch(active, g, z_u, z_s, v_u, v_s, u[0], pr, kinks, stops)
         acc = np.empty((outputs.N_METRICS, 1))
-        contact = pr[5] + pr[2] * (u[0] - z_u)
+        contact = forces.contact_force(pr[F_STATIC], pr[K_T], u[0], z_u)
         f_z = forces.tire_force(contact, liftoff)
-        f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
-        outputs.metric_init(acc, 0, contact, f_z, f_susp * pr[6], f_z - pr[5], z_s - z_u)
+        f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[K_S], pr[C_D], nodes_v, nodes_phi, stops)
+        outputs.metric_init(acc, 0, contact, f_z, f_susp * pr[INV_M_S], f_z - pr[F_STATIC], z_s - z_u)
         if keep:
             for i in range(4):
                 states[r, 0, i] = x[i]
@@ -300,11 +336,13 @@ def _events_kernel(
                     )
                     n0, n1, n2, n3 = x[0], x[1], x[2], x[3]
                 z_u, z_s, v_u, v_s = n0, n1, n2, n3
-            contact_new = pr[5] + pr[2] * (u[k + 1] - z_u)
+            contact_new = forces.contact_force(pr[F_STATIC], pr[K_T], u[k + 1], z_u)
             f_z = forces.tire_force(contact_new, liftoff)
-            f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[0], pr[1], nodes_v, nodes_phi, stops)
+            f_susp = forces.suspension_force(
+                z_u - z_s, v_u - v_s, pr[K_S], pr[C_D], nodes_v, nodes_phi, stops
+            )
             outputs.metric_update(
-                acc, 0, contact, contact_new, f_z, f_susp * pr[6], f_z - pr[5], z_s - z_u, dt
+                acc, 0, contact, contact_new, f_z, f_susp * pr[INV_M_S], f_z - pr[F_STATIC], z_s - z_u, dt
             )
             contact = contact_new
             if keep and (k + 1) % decimate == 0:

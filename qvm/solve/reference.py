@@ -62,7 +62,7 @@ def _simulate_rk4(problem: Problem):
 def _rk4_kernel(run_params, nodes_v, nodes_phi, stops, u_full, u_mid, h, x0, out):
     """:func:`~qvm.solve.events.rk4_step` over the grid for every run (the linear tyre).
 
-    run_params : (n_runs, 8) of :func:`~qvm.solve.events.pack_run_params`; u_full : (n_steps + 1,)
+    run_params : (n_runs, N_RUN_PARAMS) of :func:`~qvm.solve.events.pack_run_params`; u_full : (n_steps + 1,)
     and u_mid : (n_steps,) road at the samples and midway; x0 : (n_runs, 4); out : (n_runs,
     n_steps + 1, 4), written.
     """
