@@ -143,9 +143,11 @@ def _start(workdir, *args, configfiles=("micro.yaml",)):
     )
 
 
-def _finish(proc):
-    out, err = proc.communicate(timeout=TIMEOUT)
-    assert proc.returncode == 0, out[-2000:] + err[-4000:]
+def _finish(*procs):
+    """Wait for every run (so that none is left with open pipes), then check each."""
+    outcomes = [(proc, *proc.communicate(timeout=TIMEOUT)) for proc in procs]
+    for proc, out, err in outcomes:
+        assert proc.returncode == 0, out[-2000:] + err[-4000:]
 
 
 @pytest.fixture(scope="module")
@@ -158,8 +160,7 @@ def project(tmp_path_factory):
     """
     base = tmp_path_factory.mktemp("tracking")
     workdir, twin = _copy_project(base / "project"), _copy_project(base / "twin")
-    for run in [_start(twin, "-j1"), _start(workdir, "-j1")]:
-        _finish(run)
+    _finish(_start(twin, "-j1"), _start(workdir, "-j1"))
     shutil.move(twin / "results" / "micro", workdir / "first_micro")
     _ok(_snakemake(workdir, "-j2", "--config", *CAR))
     return workdir
