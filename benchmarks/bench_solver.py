@@ -19,6 +19,9 @@ nothing about timings:
    the tyre lands or lifts) and an asymmetric damper with cubic bump and rebound stops on the
    ``events`` method (fixed-step RK4 cut at every switch), each with its accuracy against
    DOP853 at rtol 1e-10 on the same sampled road, and its cost against the linear path.
+5. The hand-written batched matrix exponential (``qvm.solve.foh.expm_taylor``, in balanced
+   coordinates as the exact method calls it) against ``scipy.linalg.expm`` on the same stack of
+   augmented 6x6 matrices: best of 3, and the largest difference relative to the largest entry.
 
 Run::
 
@@ -39,6 +42,7 @@ import numba
 import numpy as np
 import scipy
 import scipy.integrate
+import scipy.linalg
 import scipy.signal
 
 import qvm
@@ -97,6 +101,54 @@ def discretize_timer():
         yield calls
     finally:
         foh.discretize_matrices = original
+
+
+def augmented_stack(params):
+    """The augmented first-order-hold matrices of every run, shape (n, 6, 6), unbalanced."""
+    A, B = state_matrices(params)
+    M = np.zeros((params.shape[0], 6, 6))
+    M[:, :4, :4] = A * DT
+    M[:, :4, 4] = B * DT
+    M[:, 4, 5] = 1.0
+    return M
+
+
+def best_time(fn, repeats):
+    """Best wall time of `repeats` back-to-back calls after a warm-up call (BLAS threads awake)."""
+    fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return min(times)
+
+
+def bench_expm(params_all, sizes, repeats):
+    """Rows of section 5: discretize_matrices (balancing + expm_taylor) against scipy.linalg.expm."""
+    rows = []
+    for n in sizes:
+        p = params_all[:n]
+        A, B = state_matrices(p)
+        omega = np.sqrt((p[:, 0] + p[:, 2]) / p[:, 4])
+        M = augmented_stack(p)
+        ours = best_time(lambda: foh.discretize_matrices(A, B, DT, omega), repeats)  # noqa: B023
+        scipy_time = best_time(lambda: scipy.linalg.expm(M), repeats)  # noqa: B023 (called at once)
+        Ad, G0, G1 = foh.discretize_matrices(A, B, DT, omega)
+        E = scipy.linalg.expm(M)
+        diff = max(
+            np.abs(Ad - E[:, :4, :4]).max(), np.abs(G0 - E[:, :4, 4]).max(), np.abs(G1 - E[:, :4, 5]).max()
+        )
+        rows.append(
+            [
+                f"{n:,}",
+                fmt_time(ours),
+                fmt_time(scipy_time),
+                f"{scipy_time / ours:.1f}",
+                f"{diff / np.abs(E).max():.1e}",
+            ]
+        )
+    return rows
 
 
 def cpu_model():
@@ -418,6 +470,16 @@ def main(argv=None):
         "4b. Nonlinear accuracy against DOP853 (rtol 1e-10, same sampled road), reference vehicle",
         ["path", "method", "max|dz| [m]", "peak a_s rel.", "contact loss [s]"],
         rows,
+    )
+    print_table(
+        "5. Batched matrix exponential: qvm.solve.foh (balanced Taylor, numba) against scipy.linalg.expm",
+        ["runs", "qvm foh", "scipy expm", "x faster", "max diff / max entry"],
+        bench_expm(params_all, sizes, repeats),
+        note=[
+            f"best of {repeats} back-to-back calls after a warm-up; both on the augmented 6x6 matrices of the same runs "
+            "(qvm: balancing included)",
+            "this ratio is why the exact method keeps its own expm (docstring of qvm.solve.foh)",
+        ],
     )
     print(f"\nload average at end: {loadavg()} (1/5/15 min; timings are wall clock, shared machine)")
 

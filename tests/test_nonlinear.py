@@ -271,3 +271,63 @@ def test_vehicle_file_with_nonlinear_elements_loads():
 def test_bad_suspension_is_refused_with_the_key(suspension, message):
     with pytest.raises(VehicleFileError, match=message):
         vehicle_from_mapping(_mapping(**suspension), where="cars/x.yaml")
+
+
+# ---------------------------------------------------------------------------------------------
+# the compiled pieces: force laws of qvm.forces, the event locator of qvm.solve.events
+
+
+def test_linear_force_laws_agree_with_the_general_ones():
+    """The closed forms the exact method calls against the general laws of the events method
+    with the paper's linear damper; the general damper evaluates v as -1 + (v + 1) (a rounding
+    of 1 ulp of 1), hence the absolute bound of 1e-15 c_d."""
+    from qvm import forces
+    from qvm.model import force_model
+
+    laws = force_model()
+    k_s, c_d, k_t, m_s, m_u = LAJQI2012.parameters.as_array()
+    for travel, velocity in [(0.01, -0.3), (-0.02, 0.7), (0.0, 0.0), (0.05, 2.5)]:
+        general = forces.suspension_force(
+            travel, velocity, k_s, c_d, laws.damper_velocity, laws.damper_shape, laws.stops
+        )
+        assert forces.linear_suspension_force(travel, velocity, k_s, c_d) == pytest.approx(
+            general, abs=1e-15 * c_d
+        )
+    f_static = 9.81 * (m_s + m_u)
+    contact = forces.contact_force(f_static, k_t, 0.01, 0.05)  # wheel 4 cm above its static place
+    assert contact == f_static + k_t * (0.01 - 0.05) and contact < 0
+    assert forces.tire_force(contact, True) == 0.0 and forces.tire_force(contact, False) == contact
+
+
+def test_event_locator_finds_the_lift_off_instant_of_the_rk4_step():
+    """Wheel and body 15 mm up, rising at 1 m/s together: the tyre (lift-off at 16.3 mm) leaves
+    a flat road within a 5 ms step. The located instant is the root of the contact function
+    along that RK4 step, which brentq finds to 1e-15 s: Illinois stops with the root in [a, b],
+    b - a <= EVENT_XTOL h."""
+    import scipy.optimize
+
+    from qvm import forces
+    from qvm.model import force_model
+    from qvm.solve.events import EVENT_XTOL, find_first_event, locate_event, pack_run_params, rk4_step
+    from qvm.solve.layout import F_STATIC, K_T, SWITCH_CONTACT
+
+    pr = pack_run_params(LAJQI2012.parameters.as_array())[0]
+    laws = force_model(tire="liftoff")
+    x = np.array([0.015, 0.015, 1.0, 1.0])
+    h = 0.005
+
+    def contact_after(tau):
+        z_u = rk4_step(*x, tau, 0.0, 0.0, 0.0, pr, laws.damper_velocity, laws.damper_shape, laws.stops, True)[
+            0
+        ]
+        return forces.contact_force(pr[F_STATIC], pr[K_T], 0.0, z_u)
+
+    end = rk4_step(*x, h, 0.0, 0.0, 0.0, pr, laws.damper_velocity, laws.damper_shape, laws.stops, True)
+    active = np.array([True, False, False])
+    g = np.array([contact_after(0.0), 1.0, 1.0])
+    first, ga, gb = find_first_event(active, g, *end, 0.0, pr, laws.damper_kinks, laws.stops)
+    assert first == SWITCH_CONTACT and ga > 0 > gb
+    b, g_b = locate_event(x, 0.0, h, first, ga, gb, 0.0, 0.0, pr, *laws[:3], laws.stops, True)
+    root = scipy.optimize.brentq(contact_after, 0.0, h, xtol=1e-15)
+    assert root <= b <= root + EVENT_XTOL * h + 1e-15
+    assert g_b < 0 and contact_after(b) < 0

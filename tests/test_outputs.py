@@ -9,7 +9,7 @@ from qvm.parameters import LAJQI2012
 from qvm.road import paper_road
 from qvm.solve import simulate
 
-# DESIGN.md section 2, in order
+# docs/design.md, section 2, in order
 DESIGN_COLUMNS = ("t", "z_r", "z_u", "z_s", "v_u", "v_s", "a_u", "a_s", "f_tire", "f_z", "travel")
 DESIGN_METRICS = ("peak_body_acc", "rms_body_acc", "peak_tire_force", "min_tire_force", "max_travel")
 F_STATIC = 9.81 * (295 + 39)  # [N]

@@ -463,3 +463,119 @@ def test_discretize_matches_scipy_expm_on_table3_corners():
     np.testing.assert_allclose(Ad, E[:, :4, :4], rtol=0, atol=5e-15 * np.abs(E).max())
     np.testing.assert_allclose(G0, E[:, :4, 4], rtol=1e-12, atol=1e-18)
     np.testing.assert_allclose(G1, E[:, :4, 5], rtol=1e-12, atol=1e-18)
+
+
+# ---------------------------------------------------------------------------------------------
+# the package: methods table, packed layouts, first-order hold, matrix exponential
+
+
+def test_unknown_method_names_every_valid_one():
+    with pytest.raises(ValueError, match="unknown method 'euler'") as error:
+        simulate(REFERENCE, paper_road(), 20.0, duration=1.0, method="euler")
+    for name in ("auto", *METHODS):
+        assert repr(name) in str(error.value)
+
+
+def test_methods_table_maps_every_name_to_a_runner():
+    assert "auto" not in METHODS  # "auto" picks a runner, it is none
+    assert all(callable(runner) for runner in METHODS.values())
+    assert list(METHODS)[:3] == ["exact", "events", "rk4"]
+
+
+def test_layout_imports_without_numba():
+    """The workflow's resource model reads LANES from qvm.solve.layout without the compiler."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, qvm.solve.layout, qvm.solve; "
+        "assert qvm.solve.LANES == qvm.solve.layout.LANES; "
+        "assert 'numba' not in sys.modules, 'numba was imported'"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_layout_matches_the_arrays_it_describes():
+    from qvm.model import force_model
+    from qvm.parameters import PARAMETER_NAMES, Stop, Suspension
+    from qvm.solve import layout
+    from qvm.solve.events import pack_run_params
+
+    assert [getattr(layout, name.upper()) for name in PARAMETER_NAMES] == list(range(5))
+    p = np.atleast_2d(LAJQI2012.parameters.as_array())
+    packed = pack_run_params(p)
+    assert packed.shape == (1, layout.N_RUN_PARAMS)
+    assert packed[0, layout.M_S] == p[0, 3] and packed[0, layout.INV_M_U] == 1 / p[0, 4]
+    assert packed[0, layout.F_STATIC] == pytest.approx(9.81 * (p[0, 3] + p[0, 4]), rel=1e-15)
+    stops = force_model(Suspension(bump_stop=Stop(0.03, 1e5, 1e7), rebound_stop=Stop(0.04, 2e5))).stops
+    assert (stops[layout.BUMP_GAP], stops[layout.BUMP_STIFFNESS], stops[layout.BUMP_CUBIC]) == (
+        0.03,
+        1e5,
+        1e7,
+    )
+    assert (stops[layout.REBOUND_GAP], stops[layout.REBOUND_STIFFNESS]) == (0.04, 2e5)
+    assert layout.N_COEF == layout.FLIGHT_CONST + 4 and layout.FLIGHT_AD == layout.CONTACT_G1 + 4
+
+
+def test_exact_coefficients_are_packed_as_the_layout_says(table1):
+    from qvm.solve import layout
+    from qvm.solve.exact import _coefficients
+
+    Ad, G0, G1 = discretize(table1, DT)
+    coef = _coefficients(np.atleast_2d(table1), True, DT)
+    assert np.array_equal(coef[:, layout.CONTACT_AD : layout.CONTACT_AD + 16], Ad.reshape(-1, 16))
+    assert np.array_equal(coef[:, layout.CONTACT_G0 : layout.CONTACT_G0 + 4], G0)
+    assert np.array_equal(coef[:, layout.CONTACT_G1 : layout.CONTACT_G1 + 4], G1)
+    # flight: no tyre spring, the static load no longer carried (a constant input);
+    # scipy.linalg.expm of the augmented flight matrix is the oracle, exact to rounding
+    import scipy.linalg
+
+    from qvm.model import state_matrices, static_tire_load
+
+    A, _ = state_matrices(table1)
+    p = np.atleast_2d(table1)
+    M = np.zeros((5, 5))
+    M[:4, :4] = A[0] * DT
+    M[2, 0] += p[0, 2] / p[0, 4] * DT
+    M[2, 4] = -static_tire_load(table1)[0] / p[0, 4] * DT
+    E = scipy.linalg.expm(M)
+    flight_ad = coef[0, layout.FLIGHT_AD : layout.FLIGHT_AD + 16].reshape(4, 4)
+    np.testing.assert_allclose(flight_ad, E[:4, :4], rtol=0, atol=5e-15 * np.abs(E[:4, :4]).max())
+    flight_const = coef[0, layout.FLIGHT_CONST : layout.FLIGHT_CONST + 4]
+    np.testing.assert_allclose(flight_const, E[:4, 4], rtol=1e-12, atol=5e-15 * np.abs(E[:4, 4]).max())
+
+
+def test_discretize_is_the_foh_block_of_cont2discrete(table1):
+    """scipy.signal.cont2discrete(method='foh') returns Ad and bd = G0 - G1 + Ad G1 from the same
+    augmented exponential; both exponentials are exact to rounding (~5e-16 relative), and bd is a
+    difference of terms of size |G0| (~1e-2), so 1e-12 relative leaves room for cancellation."""
+    import scipy.signal
+
+    from qvm.model import state_matrices
+
+    A, B = state_matrices(table1)
+    ad, bd, *_ = scipy.signal.cont2discrete(
+        (A[0], B[0][:, None], np.eye(4), np.zeros((4, 1))), DT, method="foh"
+    )
+    Ad, G0, G1 = discretize(table1, DT)
+    np.testing.assert_allclose(Ad[0], ad, rtol=0, atol=5e-15 * np.abs(ad).max())
+    np.testing.assert_allclose(
+        G0[0] - G1[0] + Ad[0] @ G1[0], bd[:, 0], rtol=1e-12, atol=1e-12 * np.abs(G0).max()
+    )
+
+
+def test_expm_taylor_matches_scipy_expm_on_a_stack():
+    """Random 6x6 matrices of 1-norm up to 8 (so up to four squarings), scipy.linalg.expm the
+    oracle: both are accurate to a few ulps of the largest entry times the squarings' growth."""
+    import scipy.linalg
+
+    from qvm.solve.foh import expm_taylor
+
+    rng = np.random.default_rng(2012)
+    M = rng.standard_normal((64, 6, 6))
+    M *= rng.uniform(0.01, 8.0, (64, 1, 1)) / np.abs(M).sum(axis=1).max(axis=1)[:, None, None]
+    out = np.empty_like(M)
+    expm_taylor(M, out)
+    expected = scipy.linalg.expm(M)
+    scale = np.abs(expected).max(axis=(1, 2), keepdims=True)
+    np.testing.assert_allclose(out / scale, expected / scale, rtol=0, atol=1e-13)
