@@ -97,6 +97,43 @@ def simulate(
         suspension = params.suspension
     laws = force_model(suspension, tire)
     method = _resolve_method(method, laws, tire)
+    options = dict(keep_states=keep_states, decimate=decimate, substeps=substeps, road_input=road_input)
+    problem = _problem(
+        params, road, speed_kmh, laws, dt, duration, initial_state, rtol=rtol, atol=atol, **options
+    )
+    states, metric_values, info = METHODS[method](problem)
+    _check_finite(np.column_stack(list(metric_values.values())), problem.params, method)
+    return SimulationResult(
+        params=problem.params,
+        timepts=problem.timepts[:: problem.decimate],
+        road=problem.z_r[:: problem.decimate],
+        states=states,
+        metrics=metric_values,
+        dt=problem.dt,
+        speed_kmh=problem.speed_kmh,
+        method=method,
+        forces=None if laws.is_linear else laws,
+        info=info,
+    )
+
+
+def _problem(
+    params,
+    road,
+    speed_kmh,
+    laws,
+    dt,
+    duration,
+    initial_state,
+    *,
+    keep_states,
+    decimate,
+    substeps,
+    road_input,
+    rtol,
+    atol,
+):
+    """The checked :class:`Problem`: options, time grid, time step, road samples, x0."""
     decimate = _check_whole("decimate", decimate)
     substeps = None if substeps is None else _check_whole("substeps", substeps)
     if road_input not in _ROAD_INPUTS:
@@ -105,12 +142,11 @@ def simulate(
     t = time_grid(dt, duration)
     check_time_step(p, dt)
     u = np.ascontiguousarray(road.elevation(t, speed_kmh), dtype=float)
-    speed_kmh = None if speed_kmh is None else float(speed_kmh)
-    problem = Problem(
+    return Problem(
         params=p,
         forces=laws,
         road=road,
-        speed_kmh=speed_kmh,
+        speed_kmh=None if speed_kmh is None else float(speed_kmh),
         dt=float(dt),
         timepts=t,
         z_r=u,
@@ -121,20 +157,6 @@ def simulate(
         road_input=road_input,
         rtol=rtol,
         atol=atol,
-    )
-    states, metric_values, info = METHODS[method](problem)
-    _check_finite(np.column_stack(list(metric_values.values())), p, method)
-    return SimulationResult(
-        params=p,
-        timepts=t[::decimate],
-        road=u[::decimate],
-        states=states,
-        metrics=metric_values,
-        dt=float(dt),
-        speed_kmh=speed_kmh,
-        method=method,
-        forces=None if laws.is_linear else laws,
-        info=info,
     )
 
 
