@@ -5,6 +5,7 @@ Laid out as ``scipy.integrate._ivp``: a front end (:mod:`.ivp`: :func:`simulate`
 (:mod:`.result`), the contract every runner keeps (:mod:`.base`), the first-order-hold
 discretisation (:mod:`.foh`), one module per method (:mod:`.exact`, :mod:`.events`,
 :mod:`.reference`) and the packed array layouts of the compiled kernels (:mod:`.layout`).
+The methods, their accuracy and their cost are described in docs/design.md, section 4.
 
 Methods
 -------
