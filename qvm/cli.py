@@ -3,12 +3,16 @@
 ``qvm simulate``
     One vehicle over one road at one or more speeds: writes the time series to Parquet and
     prints the metrics, as a table or (``--json``) as JSON.
+``qvm ride``, ``qvm iri``
+    Spectral ride figures on an ISO 8608 road; the IRI of a profile (:mod:`qvm.commands.ride`).
 ``qvm check CONFIG``
     Validates a study config and its vehicle file and prints the resolved config.
 ``qvm runs``
     Lists, compares and verifies tracked workflow runs (:mod:`qvm.runs`).
 
-Errors go to stderr with the file, the key and the rule, and exit with status 2.
+Errors go to stderr with the file (or flag), the key and the rule, and exit with status 2;
+warnings (an implausible vehicle parameter or road height, a run that leaves a measured road)
+go to stderr as one line each.
 """
 
 from __future__ import annotations
@@ -16,81 +20,74 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 
-import numpy as np
 import yaml
 
-from . import road as roads
 from . import schemas
 from .columns import METRIC_UNITS
+from .commands import ride, roads
+from .commands.common import RIDE_UNITS, check_speeds, default_speeds, format_table, warn
 from .config import find_vehicle, load_config
 from .parameters import LAJQI2012, VehicleFileError, load_vehicle
-from .road import RoadError
+from .road import ISO8608Road, RoadError, SineInTime
 
 __all__ = ["main"]
 
 
 def _simulate_command(args) -> int:
     spec = LAJQI2012 if args.vehicle is None else load_vehicle(args.vehicle)
-    if args.road is not None:
-        road = roads.SampledProfile.from_csv(args.road)
-    elif args.sine is not None:
-        road = roads.SineInTime(amplitude=args.sine[0], omega=args.sine[1])
-    else:
-        road = roads.paper_road()
-    speeds = args.speed or schemas.default("config", "speeds_kmh")
-    if isinstance(road, roads.SineInTime):
-        speeds = [None]
+    road = roads.road_from_args(args, "simulate")
+    speeds = [None] if isinstance(road, SineInTime) else check_speeds(args.speed or default_speeds())
     if args.out and len(speeds) > 1 and "{speed}" not in args.out:
         raise ValueError(
             f"--out {args.out!r}: several speeds need a '{{speed}}' placeholder in the file name"
         )
-    for speed in speeds:
-        if speed is not None and not (np.isfinite(speed) and speed > 0):
-            raise RoadError(f"--speed must be positive; got {speed} km/h")
+    durations = [roads.run_duration(road, speed, args.duration, args.dt, "simulate") for speed in speeds]
+    # the ride measures need the full-rate channels: by default on the random road only, where
+    # they are the point and a run lasts long enough to settle
+    ride_on = args.comfort or isinstance(road, ISO8608Road)
+    settle = ride.settle_time(spec, args.settle, durations) if ride_on else None
     from .solve import simulate  # numba only for the command that simulates
 
     rows = []
-    for speed in speeds:
+    for speed, duration in zip(speeds, durations, strict=True):
+        if args.duration == roads.END:
+            print(f"qvm simulate: {speed:g} km/h to the road's end: {duration:g} s", file=sys.stderr)
         result = simulate(
             spec,
             road,
             speed,
             dt=args.dt,
-            duration=args.duration,
+            duration=duration,
             method=args.method,
-            keep_states=args.out is not None,
+            keep_states=args.out is not None or ride_on,
             tire=args.tire,
         )
         if args.out:
-            from .store import write_table
-
-            path = args.out.format(speed=f"{speed:g}" if speed is not None else "none")
-            frame = result.to_frame(run=0)
-            write_table(frame, path, metadata={"vehicle": spec.name, "road": repr(road), "speed_kmh": speed})
-            print(f"wrote {path}", file=sys.stderr)
-        rows.append((speed, {name: float(v[0]) for name, v in result.metrics.items()}))
+            _write_series(result, args.out, spec, road, speed)
+        row = {"speed_kmh": speed, **{name: float(result.metrics[name][0]) for name in METRIC_UNITS}}
+        if ride_on:
+            row |= {"settling_time": settle, **ride.ride_measures(result, settle)}
+        rows.append(row)
     if args.json:
-        print(
-            json.dumps(
-                [{"speed_kmh": speed, **{m: values[m] for m in METRIC_UNITS}} for speed, values in rows]
-            )
-        )
+        print(json.dumps(rows))
     else:
-        _print_metrics(spec.name, rows)
+        print(spec.name)
+        print(format_table(rows, METRIC_UNITS))
+        if ride_on:
+            print(f"\nride measures after the first {settle:.4g} s (settling time)")
+            print(format_table(rows, RIDE_UNITS))
     return 0
 
 
-def _print_metrics(name, rows):
-    """The metrics as a table: a row per speed, a column per metric with its unit."""
-    print(f"{name}")
-    header = f"{'speed [km/h]':>14}" + "".join(f"{m:>22}" for m in METRIC_UNITS)
-    units = f"{'':>14}" + "".join(f"{'[' + u + ']':>22}" for u in METRIC_UNITS.values())
-    print(header)
-    print(units)
-    for speed, values in rows:
-        label = "-" if speed is None else f"{speed:g}"
-        print(f"{label:>14}" + "".join(f"{values[m]:>22.6g}" for m in METRIC_UNITS))
+def _write_series(result, pattern, spec, road, speed):
+    from .store import write_table
+
+    path = pattern.format(speed=f"{speed:g}" if speed is not None else "none")
+    frame = result.to_frame(run=0)
+    write_table(frame, path, metadata={"vehicle": spec.name, "road": repr(road), "speed_kmh": speed})
+    print(f"wrote {path}", file=sys.stderr)
 
 
 # --- qvm runs [compare A B | verify RUN]: the registry of runs (qvm.runs) ---------------------
@@ -178,17 +175,20 @@ def _add_check_parser(subparsers) -> None:
     check.set_defaults(func=_check_command)
 
 
-def _add_simulate_parser(subparsers) -> None:
+def _add_simulate_parser(subparsers, tires) -> None:
     sim = subparsers.add_parser("simulate", help="simulate one vehicle on one road and print its metrics")
     sim.add_argument("--vehicle", help="vehicle file (YAML); default: the paper's Table 1 vehicle")
-    speeds = " ".join(f"{v:g}" for v in schemas.default("config", "speeds_kmh"))
+    speeds = " ".join(f"{v:g}" for v in default_speeds())
     sim.add_argument("--speed", type=float, nargs="+", help=f"speed(s) [km/h]; default: {speeds}")
     sim.add_argument(
         "--out", help="Parquet file for the time series; '{speed}' in the name for several speeds"
     )
     group = sim.add_mutually_exclusive_group()
     group.add_argument(
-        "--road", help="road profile CSV with header 'distance,height' [m]; default: the paper's bumps"
+        "--road",
+        help="road profile CSV with header 'distance,height' [m], or a generated ISO 8608 road "
+        "iso8608:<class letter A-H | G_d(n0) in m^3> (with --road-length and --seed); "
+        "default: the paper's bumps",
     )
     group.add_argument(
         "--sine",
@@ -197,11 +197,31 @@ def _add_simulate_parser(subparsers) -> None:
         metavar=("AMPLITUDE", "OMEGA"),
         help="sine road in time, z_r = AMPLITUDE sin(OMEGA t) [m, rad/s]",
     )
+    roads.add_generated_road_arguments(sim)
+    roads.add_profile_arguments(sim)
     # the defaults of a study config (qvm/schemas/config.schema.yaml): the paper's study
     dt, duration = (schemas.default("config", "simulation", key) for key in ("dt", "duration"))
     sim.add_argument("--dt", type=float, default=dt, help=f"time step [s] (default {dt:g})")
     sim.add_argument(
-        "--duration", type=float, default=duration, help=f"simulated time [s] (default {duration:g})"
+        "--duration",
+        type=roads.duration,
+        default=duration,
+        help=f"simulated time [s] (default {duration:g}), or '{roads.END}': to the end of the road at each "
+        "speed (road length / speed, down to a whole step)",
+    )
+    sim.add_argument(
+        "--comfort",
+        action="store_true",
+        help="also compute the ride measures (ISO 2631-1 a_w, VDV, MTVV, crest factor; RMS tyre force, "
+        "DLC, RMS travel, after the settling time) on a profile CSV, the paper's bumps or the sine; "
+        "always on for an iso8608 road",
+    )
+    sim.add_argument(
+        "--settle",
+        type=float,
+        metavar="SECONDS",
+        help="time dropped at the start of the ride measures [s]; default the vehicle's and Wk's "
+        "settling time (qvm.spectral.settling_time: transients decayed to 1e-3)",
     )
     sim.add_argument(
         "--method",
@@ -209,7 +229,6 @@ def _add_simulate_parser(subparsers) -> None:
         help="auto (default: exact for the linear model, events otherwise), exact, events, rk4, "
         "or a solve_ivp method such as DOP853",
     )
-    tires = schemas.load("config")["properties"]["tire_models"]["items"]["enum"]
     sim.add_argument(
         "--tire",
         choices=tires,
@@ -219,7 +238,8 @@ def _add_simulate_parser(subparsers) -> None:
     sim.add_argument(
         "--json",
         action="store_true",
-        help="print the metrics as JSON: a list with one object per speed, keys speed_kmh and every metric",
+        help="print the metrics as JSON: a list with one object per speed, keys speed_kmh and every "
+        "metric; with the ride measures also settling_time [s] and " + ", ".join(RIDE_UNITS),
     )
     sim.set_defaults(func=_simulate_command)
 
@@ -227,7 +247,10 @@ def _add_simulate_parser(subparsers) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="qvm", description="Quarter-vehicle suspension simulation.")
     sub = parser.add_subparsers(dest="command", required=True)
-    _add_simulate_parser(sub)
+    tires = schemas.load("config")["properties"]["tire_models"]["items"]["enum"]
+    _add_simulate_parser(sub, tires)
+    ride.add_ride_parser(sub, tires)
+    ride.add_iri_parser(sub)
     _add_check_parser(sub)
     _add_runs_parser(sub)  # qvm runs [compare A B | verify RUN]
     return parser
@@ -236,11 +259,15 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except (VehicleFileError, RoadError, ValueError, KeyError, OSError) as exc:
-        print(f"qvm {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+    with warnings.catch_warnings():
+        # qvm's warnings (PlausibilityWarning) as one line on stderr, not with a source line
+        warnings.filterwarnings("default", category=UserWarning)
+        warnings.showwarning = lambda message, *_: warn(args.command, message)
+        try:
+            return args.func(args)
+        except (VehicleFileError, RoadError, ValueError, KeyError, OSError) as exc:
+            print(f"qvm {args.command}: error: {exc}", file=sys.stderr)
+            return 2
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ from packaging.requirements import Requirement
 from qvm import schemas
 from qvm.cli import build_parser, main
 from qvm.columns import METRIC_UNITS
+from qvm.commands.common import check_speeds
 from qvm.outputs import METRIC_NAMES
 from qvm.parameters import LAJQI2012
 from qvm.road import SineInTime, paper_road
@@ -29,13 +30,15 @@ PRINTED_RTOL = 1e-5  # the table prints 6 significant digits
 
 
 def _printed_metrics(stdout):
-    """{speed label: {metric: value}} from the table that `qvm simulate` prints."""
-    lines = [line for line in stdout.splitlines() if line.strip()]
+    """{speed label: {metric: value}} from the (first) table that `qvm simulate` prints."""
+    lines = stdout.splitlines()
     header = lines.index(next(line for line in lines if line.strip().startswith("speed [km/h]")))
     names = lines[header].split()[2:]
     assert names == list(METRIC_NAMES)
     rows = {}
     for line in lines[header + 2 :]:
+        if not line.strip():  # the end of the table
+            break
         label, *values = line.split()
         rows[label] = dict(zip(names, map(float, values), strict=True))
     return rows
@@ -125,7 +128,9 @@ def test_road_file(tmp_path, data_dir, capsys):
 
 BAD_ARGUMENTS = {
     "several speeds, one file": (["--speed", "10", "20", "--out", "x.parquet"], "'{speed}' placeholder"),
-    "zero speed": (["--speed", "0"], "--speed must be positive"),
+    "zero speed": (["--speed", "0"], "--speed 0 km/h: 0.0 is less than or equal to the minimum of 0"),
+    "speed above the workflow's limit": (["--speed", "500"], "--speed 500 km/h: 500.0 is greater than"),
+    "speed not a number": (["--speed", "nan"], "--speed nan km/h: must be finite"),
     "negative dt": (["--speed", "20", "--dt", "-0.001"], "'dt' must be positive"),
     "duration off the grid": (["--speed", "20", "--duration", "1.0005"], "whole number of steps"),
     "unknown method": (["--speed", "20", "--method", "euler"], "unknown method 'euler'"),
@@ -141,6 +146,27 @@ def test_bad_arguments_exit_2_with_the_reason(tmp_path, monkeypatch, capsys, arg
     assert captured.err.startswith("qvm simulate: error:")
     assert message in captured.err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_speed_limits_are_the_config_schemas(capsys):
+    """One set of limits: the bounds of a study's speeds_kmh bound --speed of every verb."""
+    bounds = schemas.load("config")["properties"]["speeds_kmh"]["items"]
+    assert check_speeds([bounds["maximum"]]) == [bounds["maximum"]]  # the limit itself is allowed
+    above = bounds["maximum"] * 1.01
+    for verb in (["simulate", "--duration", "1"], ["ride", "--road", "iso8608:C"]):
+        assert main([*verb, "--speed", "20", f"{above:g}"]) == 2
+        err = capsys.readouterr().err
+        assert f"--speed {above:g} km/h" in err
+        assert f"<= {bounds['maximum']:g} km/h" in err and "speeds_kmh" in err
+
+
+def test_implausible_vehicle_warns_in_one_line(data_dir, capsys):
+    path = data_dir / "bad" / "implausible" / "wheel_in_grams.yaml"
+    assert main(["simulate", "--vehicle", str(path), "--speed", "20", "--duration", "1", "--json"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1
+    assert err[0].startswith(f"qvm simulate: warning: {path}: 'parameters.m_u'")
+    assert "grams" in err[0]
 
 
 def test_road_and_sine_are_exclusive(capsys):

@@ -1,0 +1,196 @@
+"""``qvm ride``, ``qvm iri`` and the time-domain ride measures of ``qvm simulate``.
+
+``qvm ride``
+    The stationary RMS figures of the linear model on an ISO 8608 road by the frequency-domain
+    route (:func:`qvm.spectral.stationary_rms`), with the comfort label of ISO 2631-1 Annex C.
+``qvm iri``
+    The International Roughness Index of a profile CSV per segment (:func:`qvm.iri.iri`).
+
+The time-domain measures (:func:`ride_measures`) are those of :func:`qvm.comfort.comfort_metrics`
+on the full-rate body acceleration and the RMS tyre force, DLC and travel, all after a settling
+time (:func:`qvm.spectral.settling_time` unless given): the vehicle and the Wk filter start from
+rest, so the start is dropped from the stationary measures (docs/ride.md).
+"""
+
+from __future__ import annotations
+
+import json
+
+from .. import comfort
+from ..columns import METRIC_UNITS
+from ..model import static_tire_load
+from ..parameters import LAJQI2012, load_vehicle
+from ..spectral import STATIONARY_METRICS, settling_time, stationary_rms
+from . import roads
+from .common import RIDE_UNITS, check_speeds, default_speeds, format_table
+
+__all__ = [
+    "COMFORT_LABEL",
+    "RIDE_TABLE_UNITS",
+    "settle_time",
+    "ride_measures",
+    "add_ride_parser",
+    "add_iri_parser",
+]
+
+COMFORT_LABEL = "comfort_label"  # key of the ISO 2631-1 Annex C reaction in qvm ride's output
+# the columns of qvm ride: the spectral metrics and their units, then the label (no unit)
+RIDE_TABLE_UNITS = {
+    **{name: {**METRIC_UNITS, **RIDE_UNITS}[name] for name in STATIONARY_METRICS},
+    COMFORT_LABEL: "",
+}
+IRI_UNITS = {"end": "m", "iri": "m/km"}  # the columns of qvm iri after its start [m]
+
+
+def settle_time(spec, settle, durations) -> float:
+    """The settling time of the ride measures, checked to leave an MTVV window in every run. [s]
+
+    Parameters
+    ----------
+    spec : VehicleSpec
+    settle : float or None
+        ``--settle``; None takes :func:`qvm.spectral.settling_time` of the vehicle. [s]
+    durations : sequence of float
+        Simulated time of each run. [s]
+    """
+    source = "--settle" if settle is not None else "the settling time (qvm.spectral.settling_time)"
+    value = float(settling_time(spec.parameters)[0]) if settle is None else float(settle)
+    if not value >= 0:
+        raise ValueError(f"--settle must be >= 0 s; got {settle!r}")
+    for duration in durations:
+        if duration - value < comfort.MTVV_WINDOW:
+            raise ValueError(
+                f"{source} of {value:.4g} s leaves {duration - value:.4g} s of a {duration:g} s run; the "
+                f"ride measures need at least {comfort.MTVV_WINDOW:g} s after it (the MTVV window): "
+                "give a longer --duration or a shorter --settle"
+            )
+    return value
+
+
+def ride_measures(result, settle) -> dict[str, float]:
+    """The time-domain ride measures of a one-run result (keep_states) after ``settle``.
+
+    Returns
+    -------
+    dict of str to float
+        The keys of :data:`qvm.commands.common.RIDE_UNITS`, in their units.
+    """
+    channels = result.channels()
+    values = comfort.comfort_metrics(channels["a_s"], result.dt, settle)
+    values["rms_tire_force"] = comfort.rms(channels["f_tire"], result.dt, settle)
+    values["dlc"] = values["rms_tire_force"] / static_tire_load(result.params)
+    values["rms_travel"] = comfort.rms(channels["travel"], result.dt, settle)
+    return {name: float(values[name][0]) for name in RIDE_UNITS}
+
+
+# --- qvm ride --------------------------------------------------------------------------------
+
+
+def _check_linear(spec, tire) -> None:
+    if tire != "linear" or not spec.suspension.is_linear:
+        what = (
+            "the lift-off tyre" if tire != "linear" else f"{spec.path or spec.name}: a nonlinear suspension"
+        )
+        raise ValueError(
+            f"{what}: the spectral route of qvm ride is for the linear model (linear spring, damper "
+            "and tyre); use qvm simulate --road iso8608:... --road-length L --seed S for this vehicle"
+        )
+
+
+def _ride_command(args) -> int:
+    spec = LAJQI2012 if args.vehicle is None else load_vehicle(args.vehicle)
+    _check_linear(spec, args.tire)
+    spectrum = roads.spectrum_from_args(args)
+    rows = []
+    for speed in check_speeds(args.speed or default_speeds()):
+        values = stationary_rms(spec.parameters, spectrum, speed)
+        row = {"speed_kmh": speed, **{name: float(values[name][0]) for name in STATIONARY_METRICS}}
+        row[COMFORT_LABEL] = comfort.comfort_label(row["rms_weighted_body_acc"])
+        rows.append(row)
+    if args.json:
+        print(json.dumps(rows))
+    else:
+        lo, hi = spectrum.band
+        print(
+            f"{spec.name}; ISO 8608 road G_d(n0) = {spectrum.gd_n0:g} m^3, w = {spectrum.waviness:g}, "
+            f"band {lo:g}-{hi:g} cycles/m; stationary, spectral"
+        )
+        print(format_table(rows, RIDE_TABLE_UNITS))
+    return 0
+
+
+def add_ride_parser(subparsers, tires) -> None:
+    """Register ``qvm ride``; ``tires`` are the tyre models of the config schema."""
+    ride = subparsers.add_parser(
+        "ride",
+        help="stationary ride figures of the linear model on an ISO 8608 road (spectral, no simulation)",
+        description="The stationary RMS body acceleration, ISO 2631-1 weighted a_w with its Annex C "
+        "comfort label, RMS dynamic tyre force, DLC (RMS tyre force over the static load) and RMS "
+        "suspension travel of the linear model on an ISO 8608 road, by integrating |H(f)|^2 G(f) "
+        "over the road's band (qvm.spectral.stationary_rms): exact up to quadrature, no realisation "
+        "noise, no settling. Linear model only: for a nonlinear suspension or the lift-off tyre use "
+        "qvm simulate --road iso8608:... .",
+    )
+    ride.add_argument("--vehicle", help="vehicle file (YAML); default: the paper's Table 1 vehicle")
+    ride.add_argument(
+        "--road",
+        required=True,
+        help="iso8608:<class letter A-H (the class's geometric mean G_d(n0))> or iso8608:<G_d(n0) in m^3>",
+    )
+    ride.add_argument(
+        "--speed",
+        type=float,
+        nargs="+",
+        help=f"speed(s) [km/h]; default: {' '.join(f'{v:g}' for v in default_speeds())}",
+    )
+    roads.add_generated_road_arguments(ride, realisation=False)
+    ride.add_argument("--tire", choices=tires, default=tires[0], help="tyre contact: linear only (spectral)")
+    ride.add_argument(
+        "--json",
+        action="store_true",
+        help=f"print JSON: a list with one object per speed, keys speed_kmh, {', '.join(RIDE_TABLE_UNITS)}",
+    )
+    ride.set_defaults(func=_ride_command)
+
+
+# --- qvm iri ---------------------------------------------------------------------------------
+
+
+def _iri_command(args) -> int:
+    from ..iri import iri
+
+    profile = roads.profile_from_args(args, "iri")
+    records = iri(profile, args.segment_length).records()
+    if args.json:
+        print(json.dumps(records))
+    else:
+        print(f"{args.road}: IRI (ASTM E1926) per segment")
+        print(format_table(records, IRI_UNITS, first="start", first_label="start [m]"))
+    return 0
+
+
+def add_iri_parser(subparsers) -> None:
+    """Register ``qvm iri``."""
+    parser = subparsers.add_parser(
+        "iri",
+        help="International Roughness Index of a profile CSV, per segment (ASTM E1926)",
+        description="The IRI of a measured profile by ASTM E1926 / World Bank TP-46 (qvm.iri): the "
+        "Golden Car at 80 km/h over the profile smoothed by the 250 mm moving average, initial state "
+        "from the mean slope of the first 11 m, the standard's sample average per segment [m/km]. "
+        "Segments start at the profile's first sample, in the file's distances.",
+    )
+    parser.add_argument(
+        "--road", required=True, help="profile CSV with header 'distance,height' [m], >= 11 m"
+    )
+    parser.add_argument(
+        "--segment-length",
+        type=float,
+        metavar="L",
+        help="report the IRI of consecutive segments of L [m] (the last may be shorter); default one "
+        "segment, the whole profile",
+    )
+    roads.add_profile_arguments(parser, moving_average=False)  # the IRI applies its own average
+    parser.add_argument(
+        "--json", action="store_true", help="print JSON: a list of {start, end, iri} [m, m, m/km]"
+    )
+    parser.set_defaults(func=_iri_command)
