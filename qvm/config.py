@@ -6,14 +6,18 @@ integer as written without a decimal point. :func:`check_study` adds what a sche
 N a power of two, the duration a whole number of steps and long enough to cover the road at the
 slowest speed, the step fine enough for the shortest bump at the fastest speed, for the
 verification sine and for the fastest mode of every parameter set the study runs, the
-time-series rate dividing the sample rate, and a valid vehicle file. Every message names the
-config file and the key.
+time-series rate dividing the sample rate, and a valid vehicle file. :func:`check_baseline`
+refuses a run that would replace a study's results with those of another vehicle. Every message
+names the key and where its value came from: the config file, or for a config that Snakemake
+merged from several, the one that set the key (``where`` is then a
+:class:`qvm.config_sources.ConfigSources`).
 """
 
 from __future__ import annotations
 
 import math
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 import yaml
@@ -28,7 +32,9 @@ __all__ = [
     "load_config",
     "find_vehicle",
     "validate_schema",
+    "check_not_a_vehicle_file",
     "check_study",
+    "check_baseline",
     "decimation",
 ]
 
@@ -40,8 +46,18 @@ __all__ = [
 MIN_STEPS_PER_FEATURE = 10
 
 
+# Keys of a vehicle file (qvm/schemas/vehicle.schema.yaml) that no study config has: a file with
+# `parameters` and one of these, and no `study`, was meant as the config's `vehicle`.
+VEHICLE_FILE_KEYS = ("name", "ranges")
+
+
 class ConfigError(ValueError):
     """A study configuration breaks a rule; the message names the file and the key."""
+
+
+def _at(where, *keys) -> str:
+    """Where the value of ``keys`` came from: a file name, or the source of each key in ``where``."""
+    return where.label(*keys) if hasattr(where, "label") else str(where)
 
 
 def validate_schema(config: dict, where="config") -> dict:
@@ -52,13 +68,36 @@ def validate_schema(config: dict, where="config") -> dict:
     return config
 
 
+def _culprit(error) -> str:
+    """The dotted key an error is about: for an unknown or missing key, that key itself."""
+    path = [str(p) for p in error.absolute_path]
+    if error.validator == "additionalProperties":
+        allowed = error.schema.get("properties", {})
+        path.append(next(str(name) for name in error.instance if name not in allowed))
+    elif error.validator == "required":
+        path.append(next(name for name in error.validator_value if name not in error.instance))
+    return ".".join(path)
+
+
+def _hint(error) -> str:
+    """What to write instead, for the slips that a value typed on the command line invites."""
+    if error.validator == "type" and error.validator_value == "array" and isinstance(error.instance, str):
+        return "; expected a list, e.g. [20, 40] (on the command line: --config 'speeds_kmh=[20, 40]')"
+    unknown = _culprit(error).rpartition(".")[2]
+    if error.validator == "additionalProperties" and ":" in unknown:
+        name, _, value = unknown.partition(":")
+        return f"; YAML needs a space after the colon: {{{name}: {value}}}"
+    return ""
+
+
 def _message(error, where) -> str:
     """jsonschema's message, or for a number the stricter type checker refused, what it wants."""
     key = ".".join(str(p) for p in error.absolute_path) or "(top level)"
+    where = _at(where, _culprit(error))
     value = error.instance
     # the schema's description of the key says what it is and its unit
     about = error.schema.get("description") if isinstance(error.schema, dict) else None
-    about = f" ({about})" if about else ""
+    about = f" ({about})" if about and key != "(top level)" else ""
     if error.validator == "type" and isinstance(value, float) and not math.isfinite(value):
         return f"{where}: key '{key}' = {value} must be a finite number{about}"
     if error.validator == "type" and isinstance(value, float) and error.validator_value == "integer":
@@ -67,7 +106,20 @@ def _message(error, where) -> str:
             f"{where}: key '{key}' = {value!r} must be an integer; expected it written without a "
             f"decimal point, e.g. {example}{about}"
         )
-    return f"{where}: key '{key}': {error.message}{about}"
+    return f"{where}: key '{key}': {error.message}{_hint(error)}{about}"
+
+
+def check_not_a_vehicle_file(data, where) -> None:
+    """Refuse a vehicle file given where a study config belongs (``--configfile``, ``qvm check``)."""
+    if not isinstance(data, Mapping) or "study" in data or "parameters" not in data:
+        return
+    found = [key for key in VEHICLE_FILE_KEYS if key in data]
+    if found:
+        raise ConfigError(
+            f"{where}: this looks like a vehicle file (it has 'parameters' and {found}, no 'study'), "
+            f"not a study config; pass it as --config vehicle={where} (with study=<name> for results "
+            f"of their own), or set vehicle: {where} in a study file"
+        )
 
 
 def find_vehicle(vehicle, config_path=None) -> Path:
@@ -108,7 +160,9 @@ def load_config(path) -> dict:
         raise ConfigError(f"{path}: not valid YAML: {exc}") from None
     if not isinstance(config, dict):
         raise ConfigError(f"{path}: expected a mapping of study keys")
+    check_not_a_vehicle_file(config, path)
     validate_schema(config, where=str(path))
+    config.pop("replace_results")  # a permission of one workflow run (check_baseline), not a setting
     vehicle = find_vehicle(config["vehicle"], path)
     if not vehicle.is_file():
         raise ConfigError(
@@ -123,7 +177,8 @@ def _whole_steps(value, dt, key, where):
     n = round(value / dt)
     if n < 1 or abs(n * dt - value) > 1e-9 * value:
         raise ConfigError(
-            f"{where}: key '{key}' = {value} s must be a whole number of steps of simulation.dt = {dt} s"
+            f"{_at(where, key, 'simulation.dt')}: key '{key}' = {value} s must be a whole number of steps "
+            f"of simulation.dt = {dt} s"
         )
 
 
@@ -140,7 +195,8 @@ def _resolution(config, dt, where):
         passage = length / (fastest[1] * KMH)
         if passage < MIN_STEPS_PER_FEATURE * dt:
             raise ConfigError(
-                f"{where}: key 'simulation.dt' = {dt} s is too coarse for the road: bump road.bumps.{i} "
+                f"{_at(where, 'simulation.dt', fastest[0], 'road.bumps')}: key 'simulation.dt' = {dt} s "
+                f"is too coarse for the road: bump road.bumps.{i} "
                 f"({length} m long) passes in {passage:.3g} s at {fastest[1]:g} km/h ({fastest[0]}), "
                 f"only {passage / dt:.3g} steps; expected dt <= {passage / MIN_STEPS_PER_FEATURE:.3g} s, "
                 f"at least {MIN_STEPS_PER_FEATURE} steps per bump (fewer lose its peak, under 2 can miss it)"
@@ -149,7 +205,7 @@ def _resolution(config, dt, where):
     period = 2 * math.pi / omega
     if period < MIN_STEPS_PER_FEATURE * dt:
         raise ConfigError(
-            f"{where}: key 'verification.omega' = {omega} rad/s is too fast for simulation.dt = {dt} s: "
+            f"{_at(where, 'verification.omega', 'simulation.dt')}: key 'verification.omega' = {omega} rad/s is too fast for simulation.dt = {dt} s: "
             f"one period of the sine is {period:.3g} s, only {period / dt:.3g} steps; expected "
             f"omega <= {2 * math.pi / (MIN_STEPS_PER_FEATURE * dt):.4g} rad/s, at least "
             f"{MIN_STEPS_PER_FEATURE} steps per period"
@@ -171,20 +227,21 @@ def check_study(config: dict, where="config", vehicle=None) -> None:
     n_base = sobol["n_base"]
     if n_base & (n_base - 1):
         raise ConfigError(
-            f"{where}: key 'sobol.n_base' = {n_base} must be a power of two (e.g. {1 << n_base.bit_length()})"
+            f"{_at(where, 'sobol.n_base')}: key 'sobol.n_base' = {n_base} must be a power of two (e.g. {1 << n_base.bit_length()})"
         )
     rate = sobol["timeseries_rate_hz"]
     if rate > 0:
         every = 1 / (rate * dt)
         if abs(every - round(every)) > 1e-9 * every or round(every) < 1:
             raise ConfigError(
-                f"{where}: key 'sobol.timeseries_rate_hz' = {rate} Hz must divide the sample rate 1/dt = {1 / dt:g} Hz"
+                f"{_at(where, 'sobol.timeseries_rate_hz', 'simulation.dt')}: key 'sobol.timeseries_rate_hz' "
+                f"= {rate} Hz must divide the sample rate 1/dt = {1 / dt:g} Hz"
             )
 
     try:
         road = CosineBumps.from_config(config["road"])
     except RoadError as exc:
-        raise ConfigError(f"{where}: key 'road': {exc}") from None
+        raise ConfigError(f"{_at(where, 'road')}: key 'road': {exc}") from None
     for key, speed in [
         ("speeds_kmh", min(config["speeds_kmh"])),
         ("oat.speed_kmh", config["oat"]["speed_kmh"]),
@@ -192,7 +249,8 @@ def check_study(config: dict, where="config", vehicle=None) -> None:
         needed = road.traverse_time(speed)
         if duration < needed:
             raise ConfigError(
-                f"{where}: key 'simulation.duration' = {duration} s is shorter than the {needed:.3g} s "
+                f"{_at(where, 'simulation.duration', key, 'road.length')}: key 'simulation.duration' = {duration} s "
+                f"is shorter than the {needed:.3g} s "
                 f"the road of {road.length} m takes at {speed:g} km/h ({key}); expected at least {needed:.3g} s"
             )
     _resolution(config, dt, where)
@@ -200,7 +258,7 @@ def check_study(config: dict, where="config", vehicle=None) -> None:
     try:
         spec = load_vehicle(config["vehicle"] if vehicle is None else vehicle)
     except VehicleFileError as exc:
-        raise ConfigError(f"{where}: key 'vehicle': {exc}") from None
+        raise ConfigError(f"{_at(where, 'vehicle')}: key 'vehicle': {exc}") from None
     _modes_resolved(spec, dt, where)
 
 
@@ -219,7 +277,57 @@ def _modes_resolved(spec, dt, where):
     try:
         check_time_step(np.array(sets), dt)
     except ValueError as exc:
-        raise ConfigError(f"{where}: key 'simulation.dt': {exc}") from None
+        raise ConfigError(f"{_at(where, 'simulation.dt', 'vehicle')}: key 'simulation.dt': {exc}") from None
+
+
+def check_baseline(config: dict, where="config", *, replace=False, results_dir="results") -> None:
+    """Refuse a run that would replace a study's results with those of another vehicle.
+
+    The study's manifest (``results/<study>/run.json``, :mod:`qvm.runs`) records the vehicle
+    file its results were made with, path and sha256. A run of the same study with a vehicle
+    file at another path and with other content would overwrite them, typically by a
+    ``--config vehicle=...`` that forgot ``study=...``. The same file edited in place is the
+    study's own vehicle changing (Snakemake reruns what depends on it) and passes, as does a
+    copy with the same content. No manifest, no guard: a fresh study.
+
+    Parameters
+    ----------
+    config : dict
+        The validated config (``study`` and ``vehicle``, a path relative to the working directory).
+    where : str or ConfigSources
+        Where the config came from, for the message.
+    replace : bool
+        The ``replace_results`` key: replace the results anyway.
+    results_dir : path-like
+        The ``results/`` folder.
+
+    Raises
+    ------
+    ConfigError
+        Naming both vehicle files and the two ways on.
+    """
+    from .runs import MANIFEST_NAME, RunError, file_sha256, read_manifest  # pandas: only when called
+
+    manifest_path = Path(results_dir) / config["study"] / MANIFEST_NAME
+    if replace or not manifest_path.is_file():
+        return
+    try:
+        recorded = read_manifest(manifest_path).get("vehicle") or {}
+    except RunError:  # not a qvm manifest (qvm runs says so): no record of a vehicle to keep
+        return
+    vehicle, sha256 = config["vehicle"], file_sha256(config["vehicle"])
+    if not recorded.get("sha256") or recorded["sha256"] == sha256:
+        return
+    if Path(recorded["path"]).resolve() == Path(vehicle).resolve():
+        return
+    raise ConfigError(
+        f"{_at(where, 'vehicle', 'study')}: key 'vehicle' = {vehicle}: the results of study "
+        f"'{config['study']}' in {manifest_path.parent}/ were made with another vehicle, "
+        f"{recorded['path']} (sha256 {recorded['sha256'][:12]}, see {manifest_path}); this run "
+        f"(vehicle sha256 {sha256[:12]}) would replace them. Expected a study name of its own, e.g. "
+        f"--config study={Path(vehicle).stem} (or study: in a study file), or --config "
+        f"replace_results=true to replace them"
+    )
 
 
 def decimation(config: dict) -> int:

@@ -20,6 +20,7 @@ import pytest
 
 from qvm.cli import main
 from qvm.config import ConfigError, load_config
+from qvm.config_sources import ConfigSources, resolve
 from qvm.parameters import PlausibilityWarning, VehicleFileError, load_vehicle
 from qvm.road import RoadError, SampledProfile
 
@@ -309,18 +310,22 @@ def test_implausible_vehicle_warns_through_a_config(tmp_path, monkeypatch):
         load_config(config)
 
 
-def test_shipped_vehicles_and_configs_load_without_a_warning(monkeypatch):
+def test_shipped_vehicles_and_configs_load_without_a_warning(monkeypatch, tmp_path):
     monkeypatch.chdir(ROOT)
     vehicles = sorted((ROOT / "config" / "vehicles").glob("*.yaml"))
     configs = [ROOT / "config" / "config.yaml", ROOT / ".test" / "config.yaml"]
-    configs += sorted((ROOT / "config" / "studies").glob("*.yaml"))
-    assert len(vehicles) >= 2
+    # a study file is read over config/config.yaml, as `snakemake --configfile` reads it
+    studies = sorted((ROOT / "config" / "studies").glob("*.yaml"))
+    assert len(vehicles) >= 2 and studies
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         for path in vehicles:
             load_vehicle(path)
         for path in configs:
             load_config(path)
+        for path in studies:
+            sources = ConfigSources.read([ROOT / "config" / "config.yaml", path])
+            resolve(sources.merged(), sources, results_dir=tmp_path)  # no results there: no baseline to guard
 
 
 # --- through Snakemake ----------------------------------------------------------------------

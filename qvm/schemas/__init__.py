@@ -24,12 +24,13 @@ import functools
 import math
 import numbers
 import re
+from collections.abc import Mapping
 from importlib import resources
 
 import jsonschema
 import yaml
 
-__all__ = ["SCHEMA_NAMES", "load", "errors", "default", "describe"]
+__all__ = ["SCHEMA_NAMES", "load", "errors", "default", "describe", "typed_strings"]
 
 SCHEMA_NAMES = ("config", "vehicle")
 
@@ -107,6 +108,54 @@ def default(name: str, *keys: str):
     for key in keys:
         schema = schema["properties"][key]
     return copy.deepcopy(schema["default"])
+
+
+def typed_strings(instance, name: str):
+    """A copy of ``instance`` with each string typed where schema ``name`` wants a number or a boolean.
+
+    For values that lost their types on the way in: Snakemake's ``--config`` parses each value
+    with YAML's BaseLoader, so ``speeds_kmh=[20,40]`` arrives as ``['20', '40']`` and
+    ``simulation={dt: 0.002}`` as ``{'dt': '0.002'}``. Where the key's schema says ``integer``,
+    a string of digits becomes an int; ``number``, an int or else a float (``"20"`` -> 20, as
+    the same value written in a file would be, so the speed labels of file names do not change);
+    ``boolean``, ``true`` / ``false`` in any case. A key whose schema allows a string, an unknown
+    key and a string that does not parse are kept as they came, for the validator to name.
+
+    Parameters
+    ----------
+    instance : object
+        A mapping, list or scalar shaped like (part of) a file of schema ``name``.
+    name : str
+        One of :data:`SCHEMA_NAMES`.
+    """
+    return _typed(instance, load(name))
+
+
+def _typed(value, schema):
+    if isinstance(value, str):
+        kinds = _types(schema)
+        return value if "string" in kinds else _parsed(value, kinds)
+    if isinstance(value, Mapping):
+        properties = schema.get("properties", {})
+        return {key: _typed(item, properties.get(key, {})) for key, item in value.items()}
+    if isinstance(value, list):
+        return [_typed(item, schema.get("items", {})) for item in value]
+    return value
+
+
+def _parsed(text: str, kinds: list[str]):
+    """``text`` as the first of ``kinds`` it parses as, else unchanged."""
+    for kind in kinds:
+        if kind in ("integer", "number") and re.fullmatch(r"[+-]?[0-9]+", text.strip()):
+            return int(text)
+        if kind == "number":
+            try:
+                return float(text)
+            except ValueError:
+                continue
+        if kind == "boolean" and text.strip().lower() in ("true", "false"):
+            return text.strip().lower() == "true"
+    return text
 
 
 # the rule a failed keyword states, from the error (jsonschema's own wording for the rest)

@@ -23,6 +23,14 @@ properties:
       Path of the vehicle file (YAML, vehicle.schema.yaml), relative to the project root where
       Snakemake runs; qvm check looks for a relative path in the working directory, then in the
       config file's folder and its parents; required.
+  replace_results:
+    type: boolean
+    default: false
+    description: >-
+      Let this run replace results/<study>/ although they were made with another vehicle file
+      (refused otherwise, naming both: the usual cause is a --config vehicle=... without
+      study=...); a permission of one run, not a setting of the study, so it is left out of the
+      resolved config and its hash.
   road:
     type: object
     additionalProperties: false

@@ -1,10 +1,12 @@
 # Shared settings and helpers. Paths: results/<study>/<stage>/..., logs/<study>/<rule>...,
 # results/<study>/benchmarks/<rule>.tsv (snakemake benchmark:); parts under results/<study>/parts/.
+import sys
 from pathlib import Path
 
 from snakemake.utils import min_version
 
 import qvm.config
+import qvm.config_sources
 import qvm.parameters
 import qvm.resources
 import qvm.study
@@ -12,12 +14,31 @@ import qvm.study
 min_version("9.0")
 
 
-CONFIG_FILES = ", ".join(map(str, workflow.configfiles)) or "config"
+# The layers Snakemake merged into `config`, lowest first (qvm.config_sources): the Snakefile's
+# configfile, each --configfile, the --config overrides. No public interface in Snakemake 9.x
+# says which is which; these reads, pinned by tests/test_config_overrides.py, stay here:
+#   workflow.configfiles                 every config file read: the --configfile ones, then the Snakefile's
+#   workflow.overwrite_configfiles       the --configfile ones
+#   workflow.config_settings.config      the --config overrides, values as Snakemake parsed them
+#   workflow.config_settings.replace_workflow_config   --replace-workflow-config dropped the Snakefile's
+def config_sources():
+    settings = workflow.config_settings
+    given = list(workflow.overwrite_configfiles)
+    own = [] if settings.replace_workflow_config else workflow.configfiles[len(given) :]
+    return qvm.config_sources.ConfigSources.read([*own, *given], settings.config)
+
+
 # validated once, against qvm/schemas/config.schema.yaml (package data), filling its defaults:
-# qvm's validator rather than snakemake.utils.validate, as its message names the config file
-# and the key and it refuses NaN; then the cross-key rules and the vehicle file
-qvm.config.validate_schema(config, where=CONFIG_FILES)
-qvm.config.check_study(config, where=CONFIG_FILES)
+# qvm's validator rather than snakemake.utils.validate, as its message names the layer and the
+# key a value came from and it refuses NaN; then the cross-key rules, the vehicle file and the
+# study's existing results. A refusal is printed as its message alone and exits 2: an exception
+# raised here would be printed with this file's name and line, and a traceback, as if the
+# workflow were at fault.
+try:
+    qvm.config_sources.resolve(config, config_sources())
+except qvm.config.ConfigError as exc:
+    print(f"Config error: {exc}", file=sys.stderr)
+    sys.exit(2)
 
 STUDY = config["study"]
 R = f"results/{STUDY}"
