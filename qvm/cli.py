@@ -47,6 +47,8 @@ def _simulate_command(args) -> int:
     # the ride measures need the full-rate channels: by default on the random road only, where
     # they are the point and a run lasts long enough to settle
     ride_on = args.comfort or isinstance(road, ISO8608Road)
+    if args.settle is not None and not ride_on:
+        raise ValueError("--settle applies to the ride measures: add --comfort (on for iso8608 roads)")
     settle = ride.settle_time(spec, args.settle, durations) if ride_on else None
     from .solve import simulate  # numba only for the command that simulates
 
@@ -209,20 +211,7 @@ def _add_simulate_parser(subparsers, tires) -> None:
         help=f"simulated time [s] (default {duration:g}), or '{roads.END}': to the end of the road at each "
         "speed (road length / speed, down to a whole step)",
     )
-    sim.add_argument(
-        "--comfort",
-        action="store_true",
-        help="also compute the ride measures (ISO 2631-1 a_w, VDV, MTVV, crest factor; RMS tyre force, "
-        "DLC, RMS travel, after the settling time) on a profile CSV, the paper's bumps or the sine; "
-        "always on for an iso8608 road",
-    )
-    sim.add_argument(
-        "--settle",
-        type=float,
-        metavar="SECONDS",
-        help="time dropped at the start of the ride measures [s]; default the vehicle's and Wk's "
-        "settling time (qvm.spectral.settling_time: transients decayed to 1e-3)",
-    )
+    ride.add_ride_measure_arguments(sim)
     sim.add_argument(
         "--method",
         default="auto",

@@ -29,6 +29,7 @@ __all__ = [
     "RIDE_TABLE_UNITS",
     "settle_time",
     "ride_measures",
+    "add_ride_measure_arguments",
     "add_ride_parser",
     "add_iri_parser",
 ]
@@ -81,6 +82,24 @@ def ride_measures(result, settle) -> dict[str, float]:
     values["dlc"] = values["rms_tire_force"] / static_tire_load(result.params)
     values["rms_travel"] = comfort.rms(channels["travel"], result.dt, settle)
     return {name: float(values[name][0]) for name in RIDE_UNITS}
+
+
+def add_ride_measure_arguments(parser) -> None:
+    """``--comfort`` and ``--settle`` of ``qvm simulate``: the ride measures and their settling time."""
+    parser.add_argument(
+        "--comfort",
+        action="store_true",
+        help="also compute the ride measures (ISO 2631-1 a_w, VDV, MTVV, crest factor; RMS tyre force, "
+        "DLC, RMS travel, after the settling time) on a profile CSV, the paper's bumps or the sine; "
+        "always on for an iso8608 road",
+    )
+    parser.add_argument(
+        "--settle",
+        type=float,
+        metavar="SECONDS",
+        help="time dropped at the start of the ride measures [s]; default the vehicle's and Wk's "
+        "settling time (qvm.spectral.settling_time: transients decayed to 1e-3)",
+    )
 
 
 # --- qvm ride --------------------------------------------------------------------------------
