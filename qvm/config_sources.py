@@ -117,17 +117,18 @@ class ConfigSources:
         """Where the values of ``keys`` came from, for the start of a message.
 
         One source for all: its label (``config/studies/x.yaml``, ``--config``); several: each
-        with its key (``config/config.yaml (simulation.dt); --config (speeds_kmh)``, ``default``
-        where no layer set the key); none set any: every layer, in merge order.
+        with its keys (``config/config.yaml (simulation.dt, road.length); --config (speeds_kmh)``,
+        ``default`` where no layer set the key); none set any: every layer, in merge order.
         """
         found = [self.origin(key) for key in keys]
         if not any(found):
             return str(self)
-        if all(found) and len({tuple(labels) for labels in found}) == 1:
-            return ", ".join(found[0])
-        return "; ".join(
-            f"{', '.join(labels) or 'default'} ({key})" for key, labels in zip(keys, found, strict=True)
-        )
+        grouped: dict[str, list[str]] = {}  # the source(s) -> their keys, in the order of keys
+        for key, labels in zip(keys, found, strict=True):
+            grouped.setdefault(", ".join(labels) or "default", []).append(key)
+        if len(grouped) == 1 and all(found):
+            return next(iter(grouped))
+        return "; ".join(f"{source} ({', '.join(names)})" for source, names in grouped.items())
 
 
 def _labelled_leaves(node):

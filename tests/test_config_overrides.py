@@ -208,8 +208,11 @@ def test_origin_follows_the_merge(tmp_path):
     assert sources.origin("road") == ["config/config.yaml", study]
     assert sources.origin("replace_results") == []  # no layer: the schema's default
     assert sources.label("replace_results") == f"config/config.yaml, {study}"  # none: every layer
-    with_override = _sources(tmp_path, config=["road={length: 40}"])
+    with_override = _sources(tmp_path, ("study.yaml", "speeds_kmh: [10]\n"), config=["road={length: 40}"])
     assert with_override.origin("road.length") == [OVERRIDES]
+    assert with_override.label("simulation.duration", "speeds_kmh", "road.length", "oat.speed_kmh") == (
+        f"config/config.yaml (simulation.duration, oat.speed_kmh); {study} (speeds_kmh); --config (road.length)"
+    )
 
 
 # --- a vehicle file where a config belongs -----------------------------------------------------------
