@@ -9,17 +9,27 @@ code; the figures are drawn by :mod:`qvm.plots`.
 from __future__ import annotations
 
 import functools
+import math
 
 import jinja2
+import numpy as np
 import pandas as pd
 
 from .columns import METRIC_UNITS
 from .model import modes
-from .parameters import load_vehicle
+from .parameters import PARAMETER_UNITS, load_vehicle
 from .store import atomic_path, read_table
 
 __all__ = [
     "CI_FLAG",
+    "DEGENERATE_MODAL_FRACTION",
+    "DEGENERATE_TIE",
+    "HALF_WIDTH_MARGIN",
+    "METRIC_FORMATS",
+    "format_metric",
+    "tire_order",
+    "degenerate_metrics",
+    "decision_grade_n",
     "write_summary",
     "write_index_tables",
     "draw_verification_figures",
@@ -30,17 +40,175 @@ __all__ = [
 
 CI_FLAG = 0.05  # an index whose interval half-width exceeds this is flagged as not converged
 SIDE_BY_SIDE = ("peak_body_acc", "peak_tire_force", "contact_loss_s")  # metrics per tyre model
+# A metric that takes one value in at least this share of a case's Sobol runs is degenerate: its
+# variance rests on the other tenth of the runs or fewer, and so do the variance-based indices
+# (sample means of products of output differences), which then scatter far beyond [0, 1]. In the
+# default study the lift-off tyre's min_tire_force is 0 N in 98.8 % (10 km/h), 99.7 % (20 km/h) and
+# 100 % (40 km/h) of the runs; every other metric's most frequent value holds in at most 1.2 %.
+DEGENERATE_MODAL_FRACTION = 0.9
+# Values closer to each other than this times the largest |value| of the case count as one value
+# (a metric that is constant up to rounding has one value).
+DEGENERATE_TIE = 1e-9
+# One format per metric wherever the summary prints it (units: qvm.columns.METRIC_UNITS)
+METRIC_FORMATS = {
+    "peak_body_acc": ".3f",
+    "rms_body_acc": ".3f",
+    "peak_tire_force": ".0f",
+    "min_tire_force": ".0f",
+    "max_travel": ".4f",
+    "contact_loss_s": ".3f",
+    "contact_loss_events": ".0f",
+}
+# The half-width a larger N is sized for, relative to 1/sqrt(N) scaling: bootstrap half-widths are
+# estimates too. Measured from N = 1024 to 8192 in the default study: the half-widths above 0.03
+# shrank to 0.29 ... 0.48 of their value where 1/sqrt(8) = 0.354 predicts; 1.35 covers the worst.
+HALF_WIDTH_MARGIN = 1.35
+TIRE_ORDER = ("linear", "liftoff")  # the paper's tyre first, everywhere
+PAPER_TYRE = "(linear tyre model)"  # every paper figure of a vehicle response names its tyre model
 
 
 @functools.cache
 def _templates() -> jinja2.Environment:
-    return jinja2.Environment(
+    environment = jinja2.Environment(
         loader=jinja2.PackageLoader("qvm", "templates"),
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,
         autoescape=False,  # Markdown, and HTML tables that pandas has already escaped
     )
+    environment.filters["metric"] = lambda value, metric: format_metric(metric, value)
+    return environment
+
+
+def format_metric(metric: str, value) -> str:
+    """``value`` of ``metric`` in the one format the summary uses for it (no unit)."""
+    text = format(float(value), METRIC_FORMATS.get(metric, ".4g"))
+    return text.lstrip("-") if float(text) == 0 else text  # no "-0"
+
+
+def tire_order(tires) -> list[str]:
+    """The tyre models in ``tires``, each once: linear first, then lift-off, then any other."""
+    tires = list(dict.fromkeys(tires))
+    rank = {tire: k for k, tire in enumerate(TIRE_ORDER)}
+    return sorted(tires, key=lambda tire: (rank.get(tire, len(rank)), tires.index(tire)))
+
+
+def _modal(values: np.ndarray) -> tuple[float, float]:
+    """Most frequent value of ``values`` and the share of the values at it (see DEGENERATE_TIE)."""
+    scale = np.abs(values).max()
+    tie = DEGENERATE_TIE * scale
+    if values.max() - values.min() <= tie:
+        return float(np.median(values)), 1.0
+    bins, counts = np.unique(np.round(values / tie), return_counts=True)
+    k = counts.argmax()
+    return float(bins[k] * tie), counts[k] / len(values)
+
+
+def degenerate_metrics(sobol_metrics: pd.DataFrame, metrics=None) -> pd.DataFrame:
+    """Which metric of which case (tyre model, speed) is degenerate over the Sobol design.
+
+    A metric is degenerate when one value (values within :data:`DEGENERATE_TIE` times the
+    largest |value| taken as equal) holds in at least :data:`DEGENERATE_MODAL_FRACTION` of the
+    case's runs. Its variance-based indices are then noise and are not ranked; a
+    moment-independent measure (Borgonovo's delta, PAWN) is the tool for such a metric.
+
+    Parameters
+    ----------
+    sobol_metrics : DataFrame
+        The Sobol stage's metrics (``results/<study>/sobol/metrics.parquet``): ``speed_kmh``
+        [km/h], ``tire``, and one column per metric (units: :data:`qvm.columns.METRIC_UNITS`).
+    metrics : list of str, optional
+        The metric columns to judge (default: every one of METRIC_UNITS in the table).
+
+    Returns
+    -------
+    DataFrame
+        One row per (tire, speed_kmh, metric), linear tyre first, speeds ascending: ``modal_value``
+        [metric's unit], ``modal_fraction`` [-], ``degenerate`` (bool) and ``reason`` (text, empty
+        when not degenerate), e.g. "0 N in 98.8 % of runs".
+    """
+    metrics = [m for m in METRIC_UNITS if m in sobol_metrics] if metrics is None else list(metrics)
+    rows = []
+    for tire in tire_order(sobol_metrics["tire"]):
+        cases = sobol_metrics[sobol_metrics["tire"] == tire]
+        for speed, case in cases.groupby("speed_kmh"):
+            for metric in metrics:
+                values = case[metric].dropna().to_numpy(float)
+                mode, fraction = _modal(values) if len(values) else (math.nan, 1.0)
+                degenerate = fraction >= DEGENERATE_MODAL_FRACTION
+                # "100.0 %" only when every run is at that value
+                share = "every run" if fraction == 1 else f"{min(100 * fraction, 99.9):.1f} % of runs"
+                value = f"{format_metric(metric, mode)} {METRIC_UNITS[metric]}"
+                rows.append(
+                    {
+                        "tire": tire,
+                        "speed_kmh": float(speed),
+                        "metric": metric,
+                        "modal_value": mode,
+                        "modal_fraction": fraction,
+                        "degenerate": degenerate,
+                        "reason": f"{value} in {share}" if degenerate else "",
+                    }
+                )
+    columns = ["tire", "speed_kmh", "metric", "modal_value", "modal_fraction", "degenerate", "reason"]
+    return pd.DataFrame(rows, columns=columns)
+
+
+def _flagged(degenerate: pd.DataFrame | None) -> dict:
+    """Reason by (tire, metric, speed_kmh) of the degenerate cases."""
+    if degenerate is None:
+        return {}
+    rows = degenerate[degenerate["degenerate"]]
+    return {(r.tire, r.metric, r.speed_kmh): r.reason for r in rows.itertuples()}
+
+
+def _reasons(frame: pd.DataFrame, flagged: dict) -> np.ndarray:
+    """For each row of an index table, the reason its case is degenerate ("" if it is not)."""
+    keys = frame[["tire", "metric", "speed_kmh"]].itertuples(index=False, name=None)
+    return np.array([flagged.get(key, "") for key in keys], dtype=object)
+
+
+def decision_grade_n(
+    indices: pd.DataFrame, n_base: int, degenerate: pd.DataFrame | None = None, threshold=CI_FLAG
+) -> pd.DataFrame:
+    """Per metric, the N that brings every S1 and ST half-width to ``threshold`` or below.
+
+    Bootstrap half-widths shrink as 1/sqrt(N), so the widest half-width w at ``n_base`` gives
+    N = n_base (m w / threshold)^2 with the margin m = :data:`HALF_WIDTH_MARGIN`, rounded up to a
+    power of two (the sampler's N) and never below ``n_base``. Degenerate cases
+    (:func:`degenerate_metrics`) are left out: no N makes them meaningful. An estimate from one N,
+    not a guarantee.
+
+    Returns
+    -------
+    DataFrame
+        ``metric``, ``tire`` and ``speed_kmh`` [km/h] of its widest half-width, ``parameter``,
+        ``index`` (S1 or ST), ``half_width`` [-] and ``n_base`` (the N recommended), in the
+        metrics' order of ``indices``.
+    """
+    long = indices[_reasons(indices, _flagged(degenerate)) == ""].melt(
+        id_vars=["tire", "speed_kmh", "metric", "parameter"],
+        value_vars=["S1_conf", "ST_conf"],
+        var_name="index",
+    )
+    rows = []
+    for metric, group in long.dropna(subset=["value"]).groupby("metric", sort=False):
+        widest = group.loc[group["value"].idxmax()]
+        needed = n_base * (HALF_WIDTH_MARGIN * widest["value"] / threshold) ** 2
+        n = max(n_base, 2 ** math.ceil(math.log2(needed)))
+        rows.append(
+            {
+                "metric": metric,
+                "tire": widest["tire"],
+                "speed_kmh": widest["speed_kmh"],
+                "parameter": widest["parameter"],
+                "index": widest["index"].removesuffix("_conf"),
+                "half_width": widest["value"],
+                "n_base": n,
+            }
+        )
+    columns = ["metric", "tire", "speed_kmh", "parameter", "index", "half_width", "n_base"]
+    return pd.DataFrame(rows, columns=columns)
 
 
 def _render(template: str, out_path, **context):
@@ -65,39 +233,47 @@ def _side_by_side(speeds_all: pd.DataFrame, tires) -> dict | None:
     if len(tires) < 2:
         return None
     pivot = speeds_all.pivot_table(index="speed_kmh", columns="tire", values=list(SIDE_BY_SIDE))
-    columns = [(metric, tire) for metric in SIDE_BY_SIDE for tire in tires]
+    columns = [(metric, METRIC_UNITS[metric], tire) for metric in SIDE_BY_SIDE for tire in tires]
     return {
         "columns": columns,
-        "rows": [(speed, pivot.loc[speed, columns].tolist()) for speed in pivot.index],
+        "rows": [
+            (speed, [format_metric(metric, pivot.loc[speed, (metric, tire)]) for metric, _, tire in columns])
+            for speed in pivot.index
+        ],
     }
 
 
 def _liftoff_rows(sobol_metrics: pd.DataFrame) -> list[dict]:
     """Share of the Sobol runs whose tyre leaves the road, and for how long, per tyre and speed."""
     rows = []
-    for (tire, speed), g in sobol_metrics.groupby(["tire", "speed_kmh"]):
-        off = g["contact_loss_s"]
-        rows.append(
-            {
-                "tire": tire,
-                "speed_kmh": speed,
-                "percent": (off > 0).mean() * 100,
-                "runs": len(g),
-                "mean": off.mean(),
-                "max": off.max(),
-            }
-        )
+    for tire in tire_order(sobol_metrics["tire"]):
+        for speed, g in sobol_metrics[sobol_metrics["tire"] == tire].groupby("speed_kmh"):
+            off = g["contact_loss_s"]
+            rows.append(
+                {
+                    "tire": tire,
+                    "speed_kmh": speed,
+                    "percent": (off > 0).mean() * 100,
+                    "runs": len(g),
+                    "mean": off.mean(),
+                    "max": off.max(),
+                }
+            )
     return rows
 
 
-def _rankings(indices: pd.DataFrame) -> list[dict]:
-    """Per metric, the parameters of each (tyre, speed) by descending ST (empty: undefined)."""
+def _rankings(indices: pd.DataFrame, flagged: dict) -> list[dict]:
+    """Per metric, the parameters of each (tyre, speed) by descending ST; a degenerate case gets
+    its reason instead, an undefined one (ST all NaN) neither."""
     out = []
     for metric, group in indices.groupby("metric", sort=False):
         cases = []
-        for (tire, speed), g in group.groupby(["tire", "speed_kmh"], sort=False):
-            order = [] if g["ST"].isna().all() else g.sort_values("ST", ascending=False).to_dict("records")
-            cases.append({"tire": tire, "speed_kmh": speed, "order": order})
+        for tire in tire_order(group["tire"]):
+            for speed, g in group[group["tire"] == tire].groupby("speed_kmh", sort=False):
+                reason = flagged.get((tire, metric, speed), "")
+                ranked = not reason and not g["ST"].isna().all()
+                order = g.sort_values("ST", ascending=False).to_dict("records") if ranked else []
+                cases.append({"tire": tire, "speed_kmh": speed, "order": order, "degenerate": reason})
         out.append({"name": metric, "unit": METRIC_UNITS[metric], "cases": cases})
     return out
 
@@ -121,27 +297,27 @@ def _ranking_changes(rankings: list[dict], tires) -> dict | None:
     return {"first": first, "other": other, "rows": rows}
 
 
-def _convergence(conv: pd.DataFrame) -> dict:
-    """Largest change of ST from N/2 to N and widest ST interval at N, per (tyre, metric, speed)."""
+def _convergence(conv: pd.DataFrame, flagged: dict) -> dict:
+    """Largest change of ST from N/2 to N and widest ST interval at N, per (tyre, metric, speed);
+    degenerate cases are marked as such, not as not converged."""
     n_full = conv["n_base"].max()
     rows = []
-    for (tire, metric, speed), g in conv.groupby(["tire", "metric", "speed_kmh"], sort=False):
-        full = g[g["n_base"] == n_full].set_index("parameter")
-        half = g[g["n_base"] == n_full // 2].set_index("parameter")
-        if full["ST"].isna().all():
-            continue
-        change = (full["ST"] - half["ST"]).abs().max() if not half.empty else float("nan")
-        width = full["ST_conf"].max()
-        rows.append(
-            {
-                "tire": tire,
-                "metric": metric,
-                "speed_kmh": speed,
-                "change": change,
-                "width": width,
-                "flagged": width > CI_FLAG or change > CI_FLAG,
-            }
-        )
+    for tire in tire_order(conv["tire"]):
+        for (metric, speed), g in conv[conv["tire"] == tire].groupby(["metric", "speed_kmh"], sort=False):
+            full = g[g["n_base"] == n_full].set_index("parameter")
+            half = g[g["n_base"] == n_full // 2].set_index("parameter")
+            if full["ST"].isna().all():
+                continue
+            change = (full["ST"] - half["ST"]).abs().max() if not half.empty else float("nan")
+            width = full["ST_conf"].max()
+            reason = flagged.get((tire, metric, speed), "")
+            status = f"degenerate: {reason}" if reason else ""
+            if not reason and (width > CI_FLAG or change > CI_FLAG):
+                status = "not converged"
+            rows.append(
+                {"tire": tire, "metric": metric, "speed_kmh": speed, "change": change, "width": width}
+                | {"status": status}
+            )
     return {"n_base": n_full, "rows": rows}
 
 
@@ -157,55 +333,104 @@ def write_summary(
 
     The reference vehicle and its modes; the speeds stage per tyre model with ratios to the
     slowest speed; the tyre models side by side; how often the tyre leaves the road across the
-    Sobol design; the parameter ranking by ST and how it changes between tyre models; and the
-    convergence diagnostics, with the indices whose interval is wider than :data:`CI_FLAG`.
+    Sobol design; the metrics that are degenerate over it (:func:`degenerate_metrics`, not
+    ranked); the parameter ranking by ST and how it changes between tyre models; and the
+    convergence diagnostics, with the indices whose interval is wider than :data:`CI_FLAG` and the
+    N that would narrow them (:func:`decision_grade_n`).
     """
     spec = load_vehicle(vehicle_path)
     metrics = read_table(metrics_path)
     indices = read_table(indices_path)
     m = modes(spec.parameters)
     speeds_all = metrics[metrics["case"] == "speeds"]
-    tires = list(dict.fromkeys(speeds_all["tire"]))
-    rankings = _rankings(indices)
+    tires = tire_order(speeds_all["tire"])
+    sobol_metrics = read_table(sobol_metrics_path) if sobol_metrics_path is not None else None
+    degenerate = None
+    if sobol_metrics is not None:
+        degenerate = degenerate_metrics(sobol_metrics, list(dict.fromkeys(indices["metric"])))
+    flagged = _flagged(degenerate)
+    rankings = _rankings(indices, flagged)
+    convergence = read_table(convergence_path) if convergence_path is not None else None
+    wide = indices[
+        (_reasons(indices, flagged) == "") & ((indices["S1_conf"] > CI_FLAG) | (indices["ST_conf"] > CI_FLAG))
+    ]
     _render(
         "summary.md.j2",
         out_path,
         name=spec.name,
-        parameters=spec.parameters.as_dict(),
+        parameters=[
+            {"name": key, "value": value, "unit": PARAMETER_UNITS[key]}
+            for key, value in spec.parameters.as_dict().items()
+        ],
         modes=[
             {"name": name, "hz": m.natural_frequency_hz[0, k], "zeta": m.damping_ratio[0, k]}
             for k, name in enumerate(("body", "wheel"))
         ],
         speed_tables=_speed_tables(speeds_all, tires),
         side_by_side=_side_by_side(speeds_all, tires),
-        liftoff=_liftoff_rows(read_table(sobol_metrics_path)) if sobol_metrics_path is not None else [],
+        liftoff=_liftoff_rows(sobol_metrics) if sobol_metrics is not None else [],
+        degenerate=[] if degenerate is None else degenerate[degenerate["degenerate"]].to_dict("records"),
+        modal_fraction=DEGENERATE_MODAL_FRACTION,
         rankings=rankings,
-        changes=_ranking_changes(rankings, list(dict.fromkeys(indices["tire"]))),
-        convergence=_convergence(read_table(convergence_path)) if convergence_path is not None else None,
-        wide=indices[(indices["S1_conf"] > CI_FLAG) | (indices["ST_conf"] > CI_FLAG)].to_dict("records"),
+        changes=_ranking_changes(rankings, tire_order(indices["tire"])),
+        convergence=_convergence(convergence, flagged) if convergence is not None else None,
+        decision=(
+            decision_grade_n(indices, int(convergence["n_base"].max()), degenerate).to_dict("records")
+            if convergence is not None
+            else []
+        ),
+        wide=wide.to_dict("records"),
         ci_flag=CI_FLAG,
+        margin=HALF_WIDTH_MARGIN,
     )
 
 
-def write_index_tables(indices_path, s2_path, out_html):
-    """The index tables as one HTML page for the report (``templates/indices.html.j2``)."""
+def _html_table(frame: pd.DataFrame, flagged: dict) -> str:
+    """One index table as HTML: speeds as plain numbers, indices to four decimals, and a note on
+    the rows of degenerate cases."""
+    if flagged:
+        frame = frame.assign(note=[f"degenerate: {r}" if r else "" for r in _reasons(frame, flagged)])
+    return frame.to_html(
+        index=False, float_format=lambda v: f"{v:.4f}", formatters={"speed_kmh": lambda v: f"{v:g}"}
+    )
 
-    def table(path):
-        return read_table(path).to_html(index=False, float_format=lambda v: f"{v:.4f}")
 
-    _render("indices.html.j2", out_html, first=table(indices_path), second=table(s2_path))
+def write_index_tables(indices_path, s2_path, out_html, sobol_metrics_path=None):
+    """The index tables as one HTML page for the report (``templates/indices.html.j2``).
+
+    With ``sobol_metrics_path``, rows of a degenerate case (:func:`degenerate_metrics`) carry a
+    note saying so and why.
+    """
+    indices, s2 = read_table(indices_path), read_table(s2_path)
+    degenerate = None
+    if sobol_metrics_path is not None:
+        degenerate = degenerate_metrics(
+            read_table(sobol_metrics_path), list(dict.fromkeys(indices["metric"]))
+        )
+    flagged = _flagged(degenerate)
+    _render(
+        "indices.html.j2",
+        out_html,
+        first=_html_table(indices, flagged),
+        second=_html_table(s2, flagged),
+        degenerate=bool(flagged),
+        modal_fraction=DEGENERATE_MODAL_FRACTION,
+    )
 
 
 # --- figures ------------------------------------------------------------------------------
 # matplotlib is imported by the jobs that draw only (qvm.plots)
 
 
-def draw_verification_figures(series_path, fig05, fig06, dpi=120):
-    """Figs 5-6: displacements and velocities of the verification stage."""
+def draw_verification_figures(series_path, fig05, fig06, dpi=120, amplitude=0.1, omega=2.0):
+    """Figs 5-6: displacements and velocities of the verification stage, on the sine input
+    z_r = ``amplitude`` [m] sin(``omega`` [rad/s] t)."""
     from . import plots
 
     series = read_table(series_path)
-    title = "Verification on z_r = 0.1 sin(2t): exact solution vs Runge-Kutta"
+    title = (
+        f"Verification on z_r = {amplitude:g} sin({omega:g} t): exact solution vs Runge-Kutta {PAPER_TYRE}"
+    )
     plots.verification_figure(series, ["z_s", "z_u"], fig05, title=f"Fig. 5 — {title}", dpi=dpi)
     plots.verification_figure(series, ["v_s", "v_u"], fig06, title=f"Fig. 6 — {title}", dpi=dpi)
 
@@ -222,19 +447,22 @@ def draw_speed_figures(vehicle_path, series_paths: dict, out: dict, dpi=120):
     tables = {float(speed): read_table(path) for speed, path in series_paths.items()}
     frames = {speed: table[table["tire"] == "linear"] for speed, table in tables.items()}
     plots.tire_models_figure(tables, out["tire_models"], dpi=dpi)
+    tyre = PAPER_TYRE
     plots.speeds_figure(
         frames, "z_r", out["fig08"], title="Fig. 8 — double cosine road bumps seen at each speed", dpi=dpi
     )
-    plots.speeds_figure(frames, "a_s", out["fig09"], title="Fig. 9 — vertical body acceleration", dpi=dpi)
+    plots.speeds_figure(
+        frames, "a_s", out["fig09"], title=f"Fig. 9 — vertical body acceleration {tyre}", dpi=dpi
+    )
     plots.speeds_figure(
         frames,
         "f_z",
         out["fig10"],
-        title="Fig. 10 — total vertical tyre force (linear tyre model)",
+        title=f"Fig. 10 — total vertical tyre force {tyre}",
         dpi=dpi,
         static_load=float(static_tire_load(spec.parameters)[0]),
     )
-    plots.speeds_figure(frames, "travel", out["fig11"], title="Fig. 11 — suspension travel", dpi=dpi)
+    plots.speeds_figure(frames, "travel", out["fig11"], title=f"Fig. 11 — suspension travel {tyre}", dpi=dpi)
 
 
 def draw_oat_figures(series_path, speed_kmh, out: dict, dpi=120):
@@ -242,22 +470,36 @@ def draw_oat_figures(series_path, speed_kmh, out: dict, dpi=120):
     from . import plots
 
     series = read_table(series_path)
-    suffix = f"one parameter at a time over Table 3, {speed_kmh:g} km/h"
+    suffix = f"one parameter at a time over Table 3, {speed_kmh:g} km/h {PAPER_TYRE}"
     plots.oat_figure(series, "a_s", out["fig12"], title=f"Fig. 12 — body acceleration, {suffix}", dpi=dpi)
     plots.oat_figure(series, "f_z", out["fig13"], title=f"Fig. 13 — total tyre force, {suffix}", dpi=dpi)
     plots.oat_figure(series, "travel", out["fig14"], title=f"Fig. 14 — suspension travel, {suffix}", dpi=dpi)
 
 
 def draw_sobol_figures(
-    indices_path, s2_path, convergence_path, tire, out: dict, dpi=120, title="Sobol indices"
+    indices_path,
+    s2_path,
+    convergence_path,
+    tire,
+    out: dict,
+    dpi=120,
+    title="Sobol indices",
+    sobol_metrics_path=None,
 ):
-    """S1/ST bars, S2 heat maps and convergence of one tyre model."""
+    """S1/ST bars, S2 heat maps and convergence of one tyre model; with ``sobol_metrics_path``,
+    the degenerate cases (:func:`degenerate_metrics`) are left out and marked."""
     from . import plots
 
     def rows(path):
         return read_table(path, filters=[("tire", "==", tire)])
 
+    indices = rows(indices_path)
+    degenerate = {}
+    if sobol_metrics_path is not None:
+        flagged = degenerate_metrics(rows(sobol_metrics_path), list(dict.fromkeys(indices["metric"])))
+        degenerate = {(m, v): reason for (_, m, v), reason in _flagged(flagged).items()}
     title = f"{title}, {tire} tyre"
-    plots.sobol_indices_figure(rows(indices_path), out["indices"], title=title, dpi=dpi)
-    plots.sobol_s2_figure(rows(s2_path), out["s2"], title=title, dpi=dpi)
-    plots.sobol_convergence_figure(rows(convergence_path), out["convergence"], title=title, dpi=dpi)
+    style = dict(title=title, dpi=dpi, degenerate=degenerate)
+    plots.sobol_indices_figure(indices, out["indices"], **style)
+    plots.sobol_s2_figure(rows(s2_path), out["s2"], **style)
+    plots.sobol_convergence_figure(rows(convergence_path), out["convergence"], **style)

@@ -304,10 +304,32 @@ def test_speed_figures(figures, tmp_path):
 
 def test_verification_figures(figures, tmp_path):
     series = _verification(np.random.default_rng(7))
+    rk4 = series["method"] == "rk4"
+    series.loc[rk4, "z_s"] -= 2e-8 * np.sin(series.loc[rk4, "t"])  # exact - rk4 = 20 nm sin(t)
     plots.verification_figure(series, ["z_s", "z_u"], tmp_path / "fig05.png", title="Fig. 5 — exact vs RK4")
     plots.verification_figure(series, ["v_s", "v_u"], tmp_path / "fig06.png", title="Fig. 6 — exact vs RK4")
     assert _is_png(tmp_path / "fig05.png") and _is_png(tmp_path / "fig06.png")
-    assert [ax.get_ylabel() for ax in figures[1].axes] == [layout.label("v_s"), layout.label("v_u")]
+    fig05, fig06 = figures
+    assert [ax.get_ylabel() for ax in fig06.axes] == [
+        layout.label("v_s"),
+        layout.label("v_u"),
+        "exact − rk4 [m/s]",
+    ]
+    # the difference panel of Fig. 5, in nm (no offset text): 20 sin(t) for z_s, 0 for z_u
+    difference = fig05.axes[-1]
+    assert difference.get_ylabel() == "exact − rk4 [nm]"
+    t = series.loc[~rk4, "t"].to_numpy()
+    z_s, z_u = (line.get_ydata() for line in difference.get_lines())
+    np.testing.assert_allclose(z_s, 20 * np.sin(t), rtol=0, atol=1e-6)  # 1e-6 nm: rounding of 0.1 m
+    np.testing.assert_allclose(z_u, 0, rtol=0, atol=1e-6)
+    # the legends are under the panels, off every curve
+    assert all(ax.get_legend() is None for ax in fig05.axes)
+    assert [t.get_text() for t in fig05.legends[0].get_texts()] == [
+        "exact solution",
+        "rk4 solution",
+        "exact − rk4, z_s",
+        "exact − rk4, z_u",
+    ]
 
 
 def test_st_comparison_figure(figures, tmp_path):
@@ -486,3 +508,65 @@ def test_st_comparison_figure_draws_the_tables(figures, tmp_path):
                 low, high = expected["ST"] - expected["ST_conf"], expected["ST"] + expected["ST_conf"]
                 np.testing.assert_allclose(ends.min(axis=1), low, rtol=0, atol=DATA_ATOL)
                 np.testing.assert_allclose(ends.max(axis=1), high, rtol=0, atol=DATA_ATOL)
+
+
+# --- degenerate metrics: not drawn, not in any scale, a note says why ---------------------------
+
+DEGENERATE = {("min_tire_force", 10.0): "0 N in 98.8 % of runs", ("min_tire_force", 20.0): "0 N in every run"}
+
+
+def _notes(ax):
+    return [t.get_text() for t in ax.texts if "degenerate" in t.get_text()]
+
+
+def test_index_bars_leave_out_degenerate_cases(figures, tmp_path):
+    table = _indices(np.random.default_rng(13))
+    flagged = (table["metric"] == "min_tire_force") & table["speed_kmh"].isin([10.0, 20.0])
+    table.loc[flagged, ["ST", "ST_conf"]] = (15.0, 12.0)  # noise that would stretch the scale
+    plots.sobol_indices_figure(table, tmp_path / "indices.png", title="t", degenerate=DEGENERATE)
+    (fig,) = figures
+    ax = fig.axes[METRICS.index("min_tire_force")]
+    s1_bars, st_bars = [c for c in ax.collections if isinstance(c, PolyCollection)]
+    centre, _, top = _bars(st_bars)
+    expected = table[(table["metric"] == "min_tire_force") & (table["speed_kmh"] == 40.0)]
+    np.testing.assert_allclose(top, expected["ST"], rtol=0, atol=DATA_ATOL)  # 40 km/h only
+    assert ax.get_ylim()[1] < 2, "the degenerate values take no part in the scale"
+    assert _notes(ax) == ["degenerate, not drawn:\n10 km/h: 0 N in 98.8 % of runs\n20 km/h: 0 N in every run"]
+    assert all(not _notes(other) for other in fig.axes if other is not ax)
+
+
+def test_s2_and_convergence_leave_out_degenerate_cases(figures, tmp_path):
+    rng = np.random.default_rng(14)
+    s2 = _indices_s2(rng)
+    s2.loc[(s2["metric"] == "min_tire_force") & (s2["speed_kmh"] == 10.0), "S2"] = 1.03
+    plots.sobol_s2_figure(s2, tmp_path / "s2.png", title="t", degenerate=DEGENERATE)
+    plots.sobol_convergence_figure(_convergence(rng), tmp_path / "c.png", title="t", degenerate=DEGENERATE)
+    heat, convergence = figures
+    row = METRICS.index("min_tire_force")
+    for fig in (heat, convergence):
+        for c, speed in enumerate(SPEEDS):
+            ax = fig.axes[row * len(SPEEDS) + c]
+            reason = DEGENERATE.get(("min_tire_force", speed))
+            assert _notes(ax) == ([f"degenerate, not drawn:\n{reason}"] if reason else [])
+            if reason:  # nothing of the case is drawn
+                assert not any(isinstance(c, PathCollection) for c in ax.collections)
+                if fig is heat:
+                    assert np.isnan(ax.images[0].get_array().filled(np.nan)).all()
+    shown = ~s2["metric"].eq("min_tire_force") | s2["speed_kmh"].eq(40.0)
+    vmax = max(0.05, np.abs(s2.loc[shown, "S2"]).max())  # 1.03 stretches nothing
+    assert heat.axes[-1].get_ylim() == pytest.approx((-vmax, vmax))
+
+
+def test_st_comparison_has_one_scale_per_row_and_leaves_out_degenerate_cases(figures, tmp_path):
+    a = _indices(np.random.default_rng(15))
+    a.loc[a["metric"] == "rms_body_acc", "ST"] *= 0.01  # a metric of small indices keeps its own scale
+    b = a.assign(ST=a["ST"] * 0.9)
+    degenerate = {("linear", "min_tire_force", 10.0): "A: 0 N in 98.8 % of runs"}
+    plots.st_comparison_figure(a, b, tmp_path / "st.png", labels=("a", "b"), title="t", degenerate=degenerate)
+    (fig,) = figures
+    grid = np.array(fig.axes).reshape(len(METRICS), len(SPEEDS))
+    tops = [row[0].get_ylim()[1] for row in grid]
+    assert all(ax.get_ylim() == row[0].get_ylim() for row in grid for ax in row)  # shared within a row
+    assert tops[METRICS.index("rms_body_acc")] < 0.2 * tops[METRICS.index("peak_body_acc")]
+    flagged = grid[METRICS.index("min_tire_force"), 0]
+    assert not flagged.containers and _notes(flagged) == ["degenerate, not drawn:\nA: 0 N in 98.8 % of runs"]

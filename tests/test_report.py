@@ -6,6 +6,7 @@ are exercised on cases the tiny study does not reach (one tyre model, every inte
 
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 from workflow_helpers import external_references
@@ -13,6 +14,7 @@ from workflow_helpers import external_references
 from qvm import report
 from qvm.columns import METRIC_NAMES
 from qvm.parameters import PARAMETER_NAMES
+from qvm.runs import compare
 
 ROOT = Path(__file__).resolve().parents[1]
 VEHICLE = ROOT / "config" / "vehicles" / "lajqi2012.yaml"
@@ -63,3 +65,186 @@ def test_index_tables_are_one_self_contained_page(tables, tmp_path):
     html = out.read_text()
     assert html.count("<table") == 2 and "<td>0.5000</td>" in html
     assert external_references(html) == []
+
+
+# --- degenerate metrics, the N estimate, formats ---------------------------------------------
+
+
+def _sobol_metrics(n=1000):
+    """A design of n runs per case: min_tire_force at 0 in 95 % of the lift-off runs (degenerate),
+    in 85 % at 10 km/h linear (not: below the 90 % rule), constant up to rounding at 20 km/h linear."""
+    rng = np.random.default_rng(1)
+    frames = []
+    for tire, speed, zero_share in (("liftoff", 10.0, 0.95), ("linear", 10.0, 0.85), ("linear", 20.0, None)):
+        force = -rng.uniform(1, 500, n)
+        if zero_share is None:
+            force = 3277.0 + 1e-12 * rng.standard_normal(n)  # constant but for rounding
+        else:
+            force[: int(zero_share * n)] = 0.0
+        frames.append(
+            pd.DataFrame({"sample": np.arange(n), "speed_kmh": speed, "tire": tire}).assign(
+                min_tire_force=force, peak_body_acc=rng.uniform(5, 20, n)
+            )
+        )
+    return pd.concat(frames, ignore_index=True)
+
+
+def test_degenerate_metrics_is_the_modal_share_rule():
+    table = report.degenerate_metrics(_sobol_metrics())
+    assert list(dict.fromkeys(table["tire"])) == ["linear", "liftoff"]  # the paper's tyre first
+    flagged = table[table["degenerate"]].set_index(["tire", "speed_kmh", "metric"])["reason"].to_dict()
+    assert flagged == {
+        ("linear", 20.0, "min_tire_force"): "3277 N in every run",
+        ("liftoff", 10.0, "min_tire_force"): "0 N in 95.0 % of runs",
+    }
+    share = table.set_index(["tire", "speed_kmh", "metric"])["modal_fraction"]
+    assert share[("linear", 10.0, "min_tire_force")] == pytest.approx(0.85)
+    assert share[("linear", 10.0, "peak_body_acc")] == pytest.approx(1e-3)  # every value once
+    assert report.DEGENERATE_MODAL_FRACTION == 0.9
+
+
+def _indices_with(half_widths: dict):
+    """peak_body_acc and min_tire_force indices with the given widest ST half-width per (tire, metric)."""
+    return pd.DataFrame(
+        [
+            {"speed_kmh": 10.0, "tire": tire, "metric": metric, "parameter": p}
+            | {"S1": 0.1, "S1_conf": 0.01, "ST": ST[p], "ST_conf": width if p == "k_s" else 0.01}
+            for (tire, metric), width in half_widths.items()
+            for p in PARAMETER_NAMES
+        ]
+    )
+
+
+def test_decision_grade_n_scales_the_widest_half_width_as_one_over_sqrt_n():
+    indices = _indices_with(
+        {
+            ("linear", "peak_body_acc"): 0.1,
+            ("linear", "min_tire_force"): 0.03,
+            ("liftoff", "min_tire_force"): 1.3,
+        }
+    )
+    degenerate = report.degenerate_metrics(_sobol_metrics())
+    n = report.decision_grade_n(indices, 1024, degenerate).set_index("metric")
+    # 1024 (1.35 * 0.1 / 0.05)^2 = 7465 -> 8192; 0.03 is narrow enough at 1024 already
+    assert n.loc["peak_body_acc", "n_base"] == 8192 and n.loc["min_tire_force", "n_base"] == 1024
+    # the degenerate lift-off case (1.3 wide) is left out, not sized
+    assert n.loc["min_tire_force", "tire"] == "linear" and n.loc["min_tire_force", "half_width"] == 0.03
+
+
+def test_summary_flags_degenerate_metrics_and_sizes_n(tables, tmp_path):
+    indices = _indices_with(
+        {
+            ("liftoff", "peak_body_acc"): 0.09,
+            ("liftoff", "min_tire_force"): 0.1,
+            ("linear", "peak_body_acc"): 0.1,
+            ("linear", "min_tire_force"): 0.1,
+        }
+    )
+    convergence = pd.concat([indices.assign(n_base=n) for n in (512, 1024)], ignore_index=True)
+    paths = {name: tmp_path / f"{name}.parquet" for name in ("indices", "sobol", "convergence", "metrics")}
+    indices.to_parquet(paths["indices"])
+    _sobol_metrics().assign(contact_loss_s=0.1).to_parquet(paths["sobol"])
+    convergence.to_parquet(paths["convergence"])
+    metrics = pd.read_parquet(tables["metrics"])
+    pd.concat([metrics.assign(tire="liftoff"), metrics], ignore_index=True).assign(
+        peak_tire_force=13551.2
+    ).to_parquet(paths["metrics"])
+    out = tmp_path / "summary.md"
+    report.write_summary(
+        VEHICLE,
+        paths["metrics"],
+        paths["indices"],
+        out,
+        sobol_metrics_path=paths["sobol"],
+        convergence_path=paths["convergence"],
+    )
+    text = out.read_text()
+    assert "| liftoff | 10 | not ranked, degenerate: 0 N in 95.0 % of runs |" in text
+    assert "| liftoff | 10 | min_tire_force | 0 N in 95.0 % of runs |" in text
+    assert "moment-independent" in text and "| k_s | 55227 N/m |" in text and "| m_s | 295 kg |" in text
+    assert "| liftoff | min_tire_force | 10 | 0.000 | 0.100 | degenerate: 0 N in 95.0 % of runs |" in text
+    assert "| linear | min_tire_force | 10 | 0.000 | 0.100 | not converged |" in text
+    assert "| peak_body_acc | 0.100 | ST of k_s, linear tyre, 10 km/h | 8192 |" in text
+    assert "`sobol: {n_base: 8192, timeseries_rate_hz: 0}`" in text
+    # one format per quantity: the tyre force as a whole number in newton everywhere, no 1.355e+04
+    assert "e+0" not in text and "| 13551 | 13551 |" in text
+    # the paper's tyre first in every table
+    assert text.index("## Reference vehicle over the bumps, linear") < text.index("over the bumps, liftoff")
+    assert text.index("| linear | 10 | 100.0 % of 1000 |") < text.index("| liftoff | 10 | 100.0 % of 1000 |")
+
+
+def test_index_tables_print_speeds_plainly_and_note_degenerate_rows(tables, tmp_path):
+    sobol = tmp_path / "sobol.parquet"
+    metrics = _sobol_metrics().assign(peak_body_acc=0.0)  # peak_body_acc constant: degenerate
+    metrics[metrics["tire"] == "linear"].to_parquet(sobol)
+    out = tmp_path / "indices.html"
+    report.write_index_tables(tables["indices"], tables["s2"], out, sobol_metrics_path=sobol)
+    html = out.read_text()
+    assert "<td>10</td>" in html and "10.0000" not in html
+    assert (
+        html.count("<td>degenerate: 0.000 m/s^2 in every run</td>") == 2 * len(PARAMETER_NAMES) + 1
+    )  # two speeds of indices, one S2 row
+
+
+# --- qvm runs compare: the header of the text --------------------------------------------------
+
+
+def _comparison():
+    """Two runs by hand: one metric moves 50 %, another 1 %; at 40 km/h the first two parameters
+    swap places (beyond their intervals); min_tire_force of the lift-off tyre is degenerate in A."""
+    metrics = pd.DataFrame(
+        [
+            (10.0, "linear", "peak_body_acc", "m/s^2", 12.0, 18.0),
+            (10.0, "linear", "max_travel", "m", 0.04, 0.0404),
+        ],
+        columns=["speed_kmh", "tire", "metric", "unit", "A", "B"],
+    )
+    metrics["B - A"] = metrics["B"] - metrics["A"]
+    metrics["(B - A)/|A|"] = metrics["B - A"] / metrics["A"].abs()
+    rows = []
+    for speed, tire, metric in (
+        (10.0, "linear", "peak_body_acc"),
+        (40.0, "linear", "peak_body_acc"),
+        (10.0, "liftoff", "min_tire_force"),
+    ):
+        for p in PARAMETER_NAMES:
+            st_b = {"k_s": 0.3, "c_d": 0.5}.get(p, ST[p]) if speed == 40.0 else ST[p]
+            st_b = 9.0 if metric == "min_tire_force" and p == "k_s" else st_b  # noise: left out
+            rows.append((speed, tire, metric, p, ST[p], 0.02, st_b, 0.02))
+    indices = pd.DataFrame(
+        rows, columns=["speed_kmh", "tire", "metric", "parameter", "ST_A", "ST_conf_A", "ST_B", "ST_conf_B"]
+    )
+    indices["B - A"] = indices["ST_B"] - indices["ST_A"]
+    runs = [{"run_id": f"run-{x}", "study": x, "vehicle": {"data": {"name": x}}} for x in "ab"]
+    return compare.Comparison(
+        a=runs[0],
+        b=runs[1],
+        config=[],
+        vehicle=[],
+        versions=[],
+        code=[],
+        sampling=[],
+        outputs={"same": [], "different": [], "only_a": [], "only_b": []},
+        metrics=metrics,
+        indices=indices,
+        degenerate={("liftoff", "min_tire_force", 10.0): "A: 0 N in 98.8 % of runs"},
+    )
+
+
+def test_compare_text_starts_with_the_largest_changes_and_the_ranking_changes():
+    text = compare.format_comparison(_comparison())
+    header = text.split("\n\n")[1].splitlines()
+    assert header == [
+        "largest changes, B against A",
+        "  peak_body_acc, linear tyre, 10 km/h: 12 -> 18 m/s^2 (+50.0 %)",
+        "  max_travel, linear tyre, 10 km/h: 0.04 -> 0.0404 m (+1.0 %)",
+        "  ST of k_s for peak_body_acc, linear tyre, 40 km/h: 0.500 -> 0.300 (-0.200, beyond the intervals ±0.020 / ±0.020)",
+        "  ST of c_d for peak_body_acc, linear tyre, 40 km/h: 0.300 -> 0.500 (+0.200, beyond the intervals ±0.020 / ±0.020)",
+        "ranking by ST: differs in 1 of 2 cases (tyre, metric, speed)",
+        "  peak_body_acc, linear tyre, 40 km/h: k_s > c_d > m_s > k_t > m_u -> c_d > k_s > m_s > k_t > m_u",
+        "left out, the metric is degenerate (its Sobol indices are noise):",
+        "  min_tire_force, liftoff tyre, 10 km/h: A: 0 N in 98.8 % of runs",
+    ]
+    # the full table follows, the degenerate rows noted
+    assert text.index("total Sobol indices ST") > text.index("left out")
+    assert text.count("degenerate\n") == len(PARAMETER_NAMES)

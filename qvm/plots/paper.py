@@ -22,19 +22,59 @@ __all__ = ["verification_figure", "speeds_figure", "tire_models_figure", "oat_fi
 LEVEL_STYLE = {"lower": ("tab:blue", "--"), "reference": ("black", "-"), "upper": ("tab:red", "-.")}
 
 
+# SI prefixes for a small difference's axis, so that it shows plain numbers without an offset text
+PREFIXES = ((1e-12, "p"), (1e-9, "n"), (1e-6, "µ"), (1e-3, "m"), (1.0, ""))
+# exact - rk4 of the first and second channel (dashed: the two often lie on each other)
+DIFFERENCE_STYLES = (dict(color="tab:green", lw=1.4), dict(color="tab:purple", lw=1.0, ls="--"))
+
+
+def _prefixed(values, unit):
+    """Factor and unit that show ``values`` (of ``unit``) as numbers of at least 1, e.g. 3.4e-8 m
+    as 34 nm; the base unit when they are all 0 or already of order 1."""
+    largest = float(np.nanmax(np.abs(values))) if len(values) else 0.0
+    factor, prefix = next(((f, p) for f, p in PREFIXES if largest < 1000 * f), PREFIXES[-1])
+    return (1.0, unit) if largest == 0 else (1 / factor, prefix + unit)
+
+
 def verification_figure(series, channels, path, *, title, dpi=120):
-    """Exact solution and RK4 on the sine input (paper Figs 5 and 6): one panel a channel."""
+    """Exact solution and RK4 on the sine input (paper Figs 5 and 6): one panel a channel, and a
+    smaller panel below with their difference, exact − rk4, of each channel.
+
+    Parameters
+    ----------
+    series : DataFrame
+        ``method`` (exact, rk4), ``t`` [s] and the ``channels`` (units: :data:`LABELS`), both
+        methods on the same time steps.
+    """
+    heights = [2.3] * len(channels) + [1.3]  # [in]
     fig, axes = layout.panels(
-        len(channels), 1, panel=(6.9, 2.5), gap=(0, 0.25), margins=(0.85, 0.2, 0.45, 0.5), sharex=True
+        len(heights),
+        1,
+        panel=(6.9, float(np.mean(heights))),
+        gap=(0, 0.25),
+        margins=(0.85, 0.2, 0.45, 0.8),
+        sharex=True,
+        height_ratios=heights,
     )
-    styles = (dict(color="tab:blue", lw=1.8), dict(color="tab:orange", ls="--", lw=1.2))
-    for ax, channel in zip(axes[:, 0], channels, strict=True):
-        for (method, g), style in zip(series.groupby("method", sort=False), styles, strict=False):
-            ax.plot(g["t"], g[channel], label=f"{method} solution", **style)
+    axes = axes[:, 0]
+    methods = dict(tuple(series.groupby("method", sort=False)))
+    exact, rk4 = methods["exact"], methods["rk4"]
+    styles = {"exact": dict(color="tab:blue", lw=1.8), "rk4": dict(color="tab:orange", ls="--", lw=1.2)}
+    difference = {c: exact[c].to_numpy() - np.interp(exact["t"], rk4["t"], rk4[c]) for c in channels}
+    factor, unit = _prefixed(np.concatenate(list(difference.values())), LABELS[channels[0]][1])
+    for ax, channel in zip(axes, channels, strict=False):
+        for method, g in methods.items():
+            ax.plot(g["t"], g[channel], label=f"{method} solution", **styles.get(method, {}))
         ax.set_ylabel(layout.label(channel), fontsize=8)
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right")
-    axes[-1, 0].set_xlabel("time t [s]")
+    for channel, style in zip(channels, DIFFERENCE_STYLES, strict=False):
+        axes[-1].plot(exact["t"], factor * difference[channel], label=f"exact − rk4, {channel}", **style)
+    axes[-1].set_ylabel(f"exact − rk4 [{unit}]", fontsize=8)
+    axes[-1].grid(alpha=0.3)
+    axes[-1].set_xlabel("time t [s]")
+    handles, labels = axes[0].get_legend_handles_labels()
+    more, more_labels = axes[-1].get_legend_handles_labels()
+    layout.bottom_legend(fig, handles + more, labels + more_labels, ncol=4, fontsize=8)
     layout.suptitle(fig, title)
     return layout.save(fig, path, dpi)
 

@@ -2,6 +2,10 @@
 
 The first three draw their many bars, error bars, grid lines and cell labels with the collections
 of :mod:`qvm.plots.artists` rather than one matplotlib artist each.
+
+Every figure takes ``degenerate``: the cases whose metric is degenerate over the design
+(:func:`qvm.report.degenerate_metrics`) with the reason, as text. Their indices are noise; they are
+not drawn, take no part in any scale, and their panel says "degenerate" and why.
 """
 
 from __future__ import annotations
@@ -21,9 +25,28 @@ from .artists import bars, cell_labels, error_bar_segments, grid_lines
 
 __all__ = ["sobol_indices_figure", "sobol_s2_figure", "sobol_convergence_figure", "st_comparison_figure"]
 
+DEGENERATE_FACE = "0.93"  # background of a panel whose metric is degenerate: light grey
+NOTE_HEADROOM = 0.3  # share of a bar panel's height kept free above the bars for its note
 
-def sobol_indices_figure(indices, path, *, title, dpi=120):
-    """S1 (filled) and ST (hatched) with confidence intervals, per metric, grouped by speed."""
+
+def _note(ax, text, *, y=0.5, va="center"):
+    """A note in a panel, in axes coordinates, centred horizontally."""
+    ax.text(0.5, y, text, ha="center", va=va, transform=ax.transAxes, fontsize=7.5, color="0.25")
+
+
+def _degenerate_note(reasons: list[str]) -> str:
+    return "degenerate, not drawn:\n" + "\n".join(reasons)
+
+
+def sobol_indices_figure(indices, path, *, title, dpi=120, degenerate=None):
+    """S1 (filled) and ST (hatched) with confidence intervals, per metric, grouped by speed.
+
+    Parameters
+    ----------
+    degenerate : dict of (str, float) to str, optional
+        Reason by (metric, speed [km/h]) of the degenerate cases: their bars are left out.
+    """
+    degenerate = degenerate or {}
     metrics = list(dict.fromkeys(indices["metric"]))
     speeds = sorted(indices["speed_kmh"].unique())
     ncols = 2
@@ -58,10 +81,14 @@ def sobol_indices_figure(indices, path, *, title, dpi=120):
             .set_index(["speed_kmh", "parameter"])
             .reindex([(speed, name) for speed in speeds for name in names])
         )
-        _index_bars(ax, s, kinds, left, width, cap)
+        flagged = {speed: degenerate[(metric, speed)] for speed in speeds if (metric, speed) in degenerate}
+        s.loc[s.index.get_level_values("speed_kmh").isin(list(flagged))] = np.nan  # not drawn, not scaled
+        _index_bars(ax, s, kinds, left, width, cap, headroom=NOTE_HEADROOM if flagged else 0.0)
         ax.set_xlim(*xlim)
         ax.set_xticks(x, names)
         ax.yaxis.set_major_locator(MaxNLocator(5, steps=layout.STEPS))
+        if flagged:
+            _mark_degenerate_speeds(ax, flagged, every=len(flagged) == len(speeds))
         ax.axhline(0, color="black", lw=0.6)
         ax.set_ylabel("Sobol index [-]")
         ax.set_title(f"{metric} [{METRIC_UNITS[metric]}]", fontsize=10, y=1.0)
@@ -80,10 +107,23 @@ def sobol_indices_figure(indices, path, *, title, dpi=120):
     return layout.save(fig, path, dpi)
 
 
-def _index_bars(ax, s, kinds, left, width, cap):
+def _mark_degenerate_speeds(ax, flagged: dict, every: bool):
+    """The note on an index panel whose bars of some speeds (``flagged``: reason by speed [km/h])
+    were left out; with ``every`` speed left out, the panel is greyed and has no y scale."""
+    note = _degenerate_note([f"{speed:g} km/h: {reason}" for speed, reason in flagged.items()])
+    if every:
+        ax.set_facecolor(DEGENERATE_FACE)
+        ax.set_yticks([])
+        _note(ax, note)
+    else:  # at the top, in the headroom _index_bars kept free
+        _note(ax, note, y=0.97, va="top")
+
+
+def _index_bars(ax, s, kinds, left, width, cap, headroom=0.0):
     """One panel's S1 and ST bars with their error bars, and y limits that show them all.
 
     ``s`` holds ``S1``, ``S1_conf``, ``ST`` and ``ST_conf`` in the order of the bars' ``left`` edges.
+    ``headroom``: the share of the panel's height kept free above them (for a note).
     """
     bounds = [0.0]
     for kind, spec in kinds.items():
@@ -97,11 +137,19 @@ def _index_bars(ax, s, kinds, left, width, cap):
     low, high = min(bounds), max(bounds)
     pad = 0.05 * (high - low) if high > low else 0.05
     # like ax.bar's autoscaling: the bars' bottom 0 stays the bottom unless bars go below it
-    ax.set_ylim(low - pad if low < 0 else 0.0, high + pad)
+    bottom, top = low - pad if low < 0 else 0.0, high + pad
+    ax.set_ylim(bottom, bottom + (top - bottom) / (1 - headroom))
 
 
-def sobol_convergence_figure(convergence, path, *, title, dpi=120):
-    """ST (and S1, dashed) against the number of base samples N, one panel a metric x speed."""
+def sobol_convergence_figure(convergence, path, *, title, dpi=120, degenerate=None):
+    """ST (and S1, dashed) against the number of base samples N, one panel a metric x speed.
+
+    Parameters
+    ----------
+    degenerate : dict of (str, float) to str, optional
+        Reason by (metric, speed [km/h]) of the degenerate cases: their panels are left empty.
+    """
+    degenerate = degenerate or {}
     metrics = list(dict.fromkeys(convergence["metric"]))
     speeds = sorted(convergence["speed_kmh"].unique())
     panel_width = 3.5  # [in]
@@ -130,23 +178,23 @@ def sobol_convergence_figure(convergence, path, *, title, dpi=120):
         for c, speed in enumerate(speeds):
             ax = axes[r, c]
             g = panels.get((metric, speed), convergence.iloc[:0])
+            reason = degenerate.get((metric, speed))
+            if reason:
+                g = g.iloc[:0]
+                ax.set_facecolor(DEGENERATE_FACE)
+                _note(ax, _degenerate_note([reason]))
             yticks = _convergence_ylim(ax, g)
+            if reason:  # no scale to read
+                yticks = []
+                ax.set_yticks(yticks)
             ax.set_xlim(*xlim)
             if r == len(metrics) - 1:
                 ax.set_xticks(xticks, [f"{n:d}" for n in n_base])
             else:
                 ax.set_xticks([])
-            grid_lines(ax, xticks, yticks, zero_line=True)
-            if g["ST"].isna().all():
-                ax.text(
-                    0.5,
-                    0.5,
-                    "undefined: the metric is\nconstant over the design",
-                    ha="center",
-                    va="center",
-                    transform=ax.transAxes,
-                    fontsize=8,
-                )
+            grid_lines(ax, xticks, yticks, zero_line=not reason)
+            if not reason and g["ST"].isna().all():
+                _note(ax, "undefined: the metric is\nconstant over the design")
             _convergence_lines(ax, g, colors, cap)
             if r == 0:
                 ax.set_title(f"{speed:g} km/h", fontsize=10, y=1.0)
@@ -219,8 +267,17 @@ def _convergence_lines(ax, g, colors, cap):
         ax.scatter(*np.transpose(points), s=9, c=point_colors, zorder=2.5)
 
 
-def sobol_s2_figure(indices_s2, path, *, title, dpi=120):
-    """Second-order indices S2 as heat maps: one row a metric, one column a speed."""
+def sobol_s2_figure(indices_s2, path, *, title, dpi=120, degenerate=None):
+    """Second-order indices S2 as heat maps: one row a metric, one column a speed.
+
+    The colour scale is symmetric about 0 and reaches the largest |S2| of the cases drawn.
+
+    Parameters
+    ----------
+    degenerate : dict of (str, float) to str, optional
+        Reason by (metric, speed [km/h]) of the degenerate cases: their maps are left empty.
+    """
+    degenerate = degenerate or {}
     metrics = list(dict.fromkeys(indices_s2["metric"]))
     speeds = sorted(indices_s2["speed_kmh"].unique())
     fig, axes = layout.panels(
@@ -231,13 +288,17 @@ def sobol_s2_figure(indices_s2, path, *, title, dpi=120):
         margins=(0.75, 1.25, 0.8, 0.35),
     )
     names = list(PARAMETER_NAMES)
-    vmax = max(0.05, float(np.nanmax(np.abs(indices_s2["S2"]))) if len(indices_s2) else 0.05)
-    panels = dict(tuple(indices_s2.groupby(["metric", "speed_kmh"])))
+    panels = {key: g for key, g in indices_s2.groupby(["metric", "speed_kmh"]) if key not in degenerate}
+    drawn = np.concatenate([np.abs(g["S2"].to_numpy(float)) for g in panels.values()] + [[0.05]])
+    vmax = float(np.nanmax(drawn))
     image = None
     for r, metric in enumerate(metrics):
         for c, speed in enumerate(speeds):
             ax = axes[r, c]
             image = _s2_cells(ax, panels.get((metric, speed)), names, vmax)
+            if (metric, speed) in degenerate:
+                ax.set_facecolor(DEGENERATE_FACE)
+                _note(ax, _degenerate_note([degenerate[(metric, speed)]]))
             if r == 0:
                 ax.set_title(f"{speed:g} km/h", fontsize=10, y=1.0)
             if c == 0:
@@ -289,9 +350,12 @@ def _s2_cells(ax, g, names, vmax):
     return image
 
 
-def st_comparison_figure(indices_a, indices_b, path, *, labels, title, dpi=120):
+def st_comparison_figure(indices_a, indices_b, path, *, labels, title, dpi=120, degenerate=None):
     """Total Sobol indices ST of two runs side by side: one row a metric, one column a speed
     (and tyre model, when the runs have several).
+
+    Each row has its own y axis, scaled to the bars and intervals drawn in it: the metrics' indices
+    differ in spread, and one wide interval must not flatten every other metric's bars.
 
     Parameters
     ----------
@@ -300,7 +364,11 @@ def st_comparison_figure(indices_a, indices_b, path, *, labels, title, dpi=120):
         optionally ``tire`` (tyre model).
     labels : (str, str)
         Legend labels of the two runs.
+    degenerate : dict of (str, str, float) to str, optional
+        Reason by (tire, metric, speed [km/h]) of the cases degenerate in either run: their
+        panels are left empty.
     """
+    degenerate = degenerate or {}
     import pandas as pd
 
     both = pd.concat([indices_a.assign(run=0), indices_b.assign(run=1)], ignore_index=True)
@@ -318,23 +386,34 @@ def st_comparison_figure(indices_a, indices_b, path, *, labels, title, dpi=120):
         len(cases),
         panel=(3.1, 1.7),
         gap=(0.15, 0.35),
-        margins=(0.8, 0.15, 0.8, 0.7),
-        sharey=True,
+        margins=(1.0, 0.15, 0.8, 0.7),  # left: room for tick labels such as 0.005 on a row's own scale
+        sharey="row",
     )
     for r, metric in enumerate(metrics):
         for c, (tire, speed) in enumerate(cases):
             ax = axes[r, c]
             case = both[(both["metric"] == metric) & (both["tire"] == tire) & (both["speed_kmh"] == speed)]
-            _st_pair(ax, case, labels)
+            reason = degenerate.get((tire, metric, speed))
+            if reason:
+                ax.set_facecolor(DEGENERATE_FACE)
+                _note(ax, _degenerate_note([reason]))
+                ax.set_xticks(np.arange(len(PARAMETER_NAMES)), PARAMETER_NAMES, fontsize=8)
+                ax.set_xlim(-0.6, len(PARAMETER_NAMES) - 0.4)  # as the bars of the other panels
+            else:
+                _st_pair(ax, case, labels)
             if r == 0:
                 ax.set_title(
                     f"{speed:g} km/h" + (f", {tire} tyre" if len(tires) > 1 else ""), fontsize=10, y=1.0
                 )
             if c == 0:
                 ax.set_ylabel(f"ST {metric}\n[-]", fontsize=8)
-    handles, legend_labels = axes[0, 0].get_legend_handles_labels()
+    handles, legend_labels = next(
+        ((h, lab) for h, lab in (ax.get_legend_handles_labels() for ax in axes.flat) if h), ([], [])
+    )
     layout.bottom_legend(fig, handles, legend_labels, ncol=2, fontsize=8)
-    layout.suptitle(fig, f"{title}\nempty panels: the metric does not vary over the design (ST undefined)")
+    layout.suptitle(
+        fig, f"{title}\none y scale per metric; grey: degenerate metric, not drawn; empty: ST undefined"
+    )
     return layout.save(fig, path, dpi)
 
 

@@ -7,13 +7,13 @@ times [s]); speeds [km/h].
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from .common import format_table
+from .common import file_sha256, format_table
 from .registry import effective_status, resolve_run
 
 __all__ = ["flat_differences", "Comparison", "compare_runs", "format_comparison", "comparison_figure"]
@@ -30,6 +30,8 @@ _INDEX_COLUMNS = [
     "ST_conf_B",
     "B - A",
 ]
+HEADER_ROWS = 5  # entries per list in the header of the text: the largest changes, first
+SOBOL_METRICS = "sobol/metrics.parquet"  # a run's Sobol metrics, in its study folder
 
 
 def _flatten(value, prefix="") -> dict:
@@ -76,6 +78,9 @@ class Comparison:
     outputs: dict
     metrics: pd.DataFrame
     indices: pd.DataFrame
+    degenerate: dict = field(default_factory=dict)
+    """Reason by (tire, metric, speed_kmh) of the cases whose metric is degenerate in A or B
+    (:func:`qvm.report.degenerate_metrics`), e.g. ``"A: 0 N in 98.8 % of runs"``."""
 
 
 def _metric_frame(m: dict) -> pd.DataFrame:
@@ -150,6 +155,27 @@ def _output_states(a: dict, b: dict) -> dict:
     }
 
 
+def _degenerate_cases(m: dict, results_dir) -> dict:
+    """Reason by (tire, metric, speed_kmh) of the run's degenerate cases, from its Sobol metrics;
+    empty when the file is gone or no longer the one the run wrote (its sha256 differs)."""
+    from ..report import degenerate_metrics
+
+    path = Path(results_dir) / str(m.get("study")) / SOBOL_METRICS
+    recorded = (m.get("outputs") or {}).get(SOBOL_METRICS, {}).get("sha256")
+    if not path.is_file() or recorded != file_sha256(path):
+        return {}
+    table = degenerate_metrics(pd.read_parquet(path))
+    table = table[table["degenerate"]]
+    return {(r.tire, r.metric, r.speed_kmh): r.reason for r in table.itertuples()}
+
+
+def _both_degenerate(a: dict, b: dict) -> dict:
+    return {
+        key: "; ".join(f"{label}: {cases[key]}" for label, cases in (("A", a), ("B", b)) if key in cases)
+        for key in sorted(set(a) | set(b), key=str)
+    }
+
+
 def _vehicle_view(m: dict) -> dict:
     return {"sha256": m["vehicle"].get("sha256"), **(m["vehicle"].get("data") or {})}
 
@@ -170,7 +196,9 @@ def compare_runs(ref_a: str, ref_b: str, results_dir="results") -> Comparison:
         (paths in the study folder) that are ``same``, ``different``, ``only_a``, ``only_b``.
         ``metrics``: speed_kmh, tire, metric, unit, A, B, B - A, (B - A)/|A| of the reference
         vehicle over the bumps. ``indices``: speed_kmh, tire, metric, parameter, ST and its
-        confidence half-width in A and B, and B - A.
+        confidence half-width in A and B, and B - A. ``degenerate``: the cases whose metric is
+        degenerate in either run (read from each run's ``sobol/metrics.parquet`` while it is the
+        file the run recorded).
     """
     a, b = resolve_run(ref_a, results_dir), resolve_run(ref_b, results_dir)
     return Comparison(
@@ -184,6 +212,7 @@ def compare_runs(ref_a: str, ref_b: str, results_dir="results") -> Comparison:
         outputs=_output_states(a, b),
         metrics=_metric_table(a, b),
         indices=_index_table(a, b),
+        degenerate=_both_degenerate(_degenerate_cases(a, results_dir), _degenerate_cases(b, results_dir)),
     )
 
 
@@ -203,8 +232,82 @@ def _differences_block(title: str, rows: list) -> list[str]:
     return [f"{title} ({len(rows)} differ)", _indent(format_table(frame)), ""]
 
 
+def _case_label(tire, metric, speed) -> str:
+    return f"{metric}, {tire} tyre, {speed:g} km/h"
+
+
+def _degenerate_rows(indices: pd.DataFrame, degenerate: dict) -> np.ndarray:
+    keys = indices[["tire", "metric", "speed_kmh"]].itertuples(index=False, name=None)
+    return np.array([key in degenerate for key in keys], dtype=bool)
+
+
+def _metric_changes(metrics: pd.DataFrame) -> list[str]:
+    """The headline metrics that moved most, by |B - A| / |A|."""
+    moved = metrics.rename(columns={"B - A": "change", "(B - A)/|A|": "relative"}).dropna(subset=["relative"])
+    moved = moved[moved["change"] != 0]
+    moved = moved.reindex(moved["relative"].abs().sort_values(ascending=False, kind="stable").index)
+    return [
+        f"{_case_label(r.tire, r.metric, r.speed_kmh)}: {r.A:.4g} -> {r.B:.4g} {r.unit} ({100 * r.relative:+.1f} %)"
+        for r in moved.head(HEADER_ROWS).itertuples(index=False)
+    ]
+
+
+def _index_changes(indices: pd.DataFrame) -> list[str]:
+    """The ST indices that moved most, by |B - A|, and whether that is more than their intervals."""
+    moved = indices.rename(columns={"B - A": "change"}).dropna(subset=["change"])
+    moved = moved[moved["change"] != 0]
+    moved = moved.reindex(moved["change"].abs().sort_values(ascending=False, kind="stable").index)
+    lines = []
+    for r in moved.head(HEADER_ROWS).itertuples(index=False):
+        beyond = abs(r.change) > r.ST_conf_A + r.ST_conf_B  # the two intervals do not overlap
+        lines.append(
+            f"ST of {r.parameter} for {_case_label(r.tire, r.metric, r.speed_kmh)}: {r.ST_A:.3f} -> "
+            f"{r.ST_B:.3f} ({r.change:+.3f}, {'beyond' if beyond else 'within'} the intervals "
+            f"±{r.ST_conf_A:.3f} / ±{r.ST_conf_B:.3f})"
+        )
+    return lines
+
+
+def _ranking_changes(indices: pd.DataFrame) -> tuple[int, int, list[str]]:
+    """Cases whose order of parameters by ST differs between A and B: how many of how many, and
+    the first few, those whose most influential parameter changes first."""
+    changed, total = [], 0
+    for (tire, metric, speed), g in indices.groupby(["tire", "metric", "speed_kmh"], sort=False):
+        orders = [
+            list(g.dropna(subset=[st]).sort_values(st, ascending=False)["parameter"])
+            for st in ("ST_A", "ST_B")
+        ]
+        if not all(orders):
+            continue
+        total += 1
+        if orders[0] != orders[1]:
+            text = f"{_case_label(tire, metric, speed)}: {' > '.join(orders[0])} -> {' > '.join(orders[1])}"
+            changed.append((orders[0][0] == orders[1][0], text))
+    changed.sort(key=lambda item: item[0])  # a new most influential parameter first (stable sort)
+    return len(changed), total, [text for _, text in changed[:HEADER_ROWS]]
+
+
+def _header(comparison: Comparison) -> list[str]:
+    """The largest changes and the ranking changes, degenerate cases left out (the text's start)."""
+    indices = comparison.indices[~_degenerate_rows(comparison.indices, comparison.degenerate)]
+    lines = ["largest changes, B against A"]
+    lines += [f"  {line}" for line in _metric_changes(comparison.metrics) + _index_changes(indices)]
+    if len(lines) == 1:
+        lines.append("  none: every headline metric and ST index is the same")
+    n_changed, n_cases, examples = _ranking_changes(indices)
+    lines.append(f"ranking by ST: differs in {n_changed} of {n_cases} cases (tyre, metric, speed)")
+    lines += [f"  {line}" for line in examples]
+    if n_changed > len(examples):
+        lines.append(f"  ... {n_changed - len(examples)} more in the table below")
+    if comparison.degenerate:
+        lines.append("left out, the metric is degenerate (its Sobol indices are noise):")
+        lines += [f"  {_case_label(*key)}: {reason}" for key, reason in comparison.degenerate.items()]
+    return [*lines, ""]
+
+
 def format_comparison(comparison: Comparison) -> str:
-    """The comparison as text (what ``qvm runs compare`` prints)."""
+    """The comparison as text (what ``qvm runs compare`` prints): the runs, a header with the
+    largest changes and the ranking changes, then every difference in full."""
     lines = []
     for label, m in (("A", comparison.a), ("B", comparison.b)):
         name = ((m.get("vehicle") or {}).get("data") or {}).get("name", "?")
@@ -213,6 +316,7 @@ def format_comparison(comparison: Comparison) -> str:
             f"config {m.get('config_sha256', '')[:12]}  vehicle {name}"
         )
     lines.append("")
+    lines += _header(comparison)
     lines += _differences_block("config", comparison.config)
     lines += _differences_block("vehicle", comparison.vehicle)
     lines += _differences_block("package versions", comparison.versions)
@@ -223,9 +327,13 @@ def format_comparison(comparison: Comparison) -> str:
         f"{len(o['only_a'])} only in A, {len(o['only_b'])} only in B",
         "",
     ]
+    indices = comparison.indices
+    if comparison.degenerate:
+        flagged = _degenerate_rows(indices, comparison.degenerate)
+        indices = indices.assign(note=np.where(flagged, "degenerate", ""))
     for title, table in (
         ("headline metrics, reference vehicle over the bumps", comparison.metrics),
-        ("total Sobol indices ST (conf: confidence half-width)", comparison.indices),
+        ("total Sobol indices ST (conf: confidence half-width)", indices),
     ):
         if not table.empty:
             lines += [title, _indent(format_table(table)), ""]
@@ -247,4 +355,5 @@ def comparison_figure(comparison: Comparison, path, *, dpi=120) -> Path:
         labels=labels,
         title="Total Sobol indices ST of two runs, with confidence intervals",
         dpi=dpi,
+        degenerate=comparison.degenerate,
     )

@@ -14,6 +14,8 @@ rule verification_figures:
         "../envs/qvm.yaml"
     params:
         dpi=DPI,
+        amplitude=config["verification"]["amplitude"],
+        omega=config["verification"]["omega"],
     script:
         f"{SCRIPTS}/verification_figures.py"
 
@@ -81,6 +83,7 @@ rule sobol_figures:
         indices=f"{R}/sobol/indices.parquet",
         s2=f"{R}/sobol/indices_s2.parquet",
         convergence=f"{R}/sobol/convergence.parquet",
+        sobol_metrics=f"{R}/sobol/metrics.parquet",
     output:
         convergence=report(
             f"{R}/figures/sobol_convergence_{{tire}}.png",
@@ -113,6 +116,7 @@ rule index_tables:
     input:
         indices=f"{R}/sobol/indices.parquet",
         s2=f"{R}/sobol/indices_s2.parquet",
+        sobol_metrics=f"{R}/sobol/metrics.parquet",
     output:
         html=report(
             f"{R}/tables/indices.html",

@@ -5,4 +5,9 @@ sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake i
 
 from qvm.report import write_index_tables  # noqa: E402
 
-write_index_tables(snakemake.input.indices, snakemake.input.s2, snakemake.output.html)  # noqa: F821
+write_index_tables(
+    snakemake.input.indices,  # noqa: F821
+    snakemake.input.s2,  # noqa: F821
+    snakemake.output.html,  # noqa: F821
+    sobol_metrics_path=snakemake.input.sobol_metrics,  # noqa: F821
+)

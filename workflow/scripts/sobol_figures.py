@@ -13,4 +13,5 @@ draw_sobol_figures(
     dict(snakemake.output.items()),  # noqa: F821
     dpi=snakemake.params.dpi,  # noqa: F821
     title=snakemake.params.title,  # noqa: F821
+    sobol_metrics_path=snakemake.input.sobol_metrics,  # noqa: F821
 )

@@ -10,4 +10,6 @@ draw_verification_figures(
     snakemake.output.fig05,  # noqa: F821
     snakemake.output.fig06,  # noqa: F821
     dpi=snakemake.params.dpi,  # noqa: F821
+    amplitude=snakemake.params.amplitude,  # noqa: F821
+    omega=snakemake.params.omega,  # noqa: F821
 )
