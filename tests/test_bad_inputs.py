@@ -195,8 +195,9 @@ IMPLAUSIBLE = {
 
 # configs that also go through Snakemake: refused at parse time, before any job
 SNAKEMAKE_CASES = {
-    # caught by qvm.config.validate_schema, called from workflow/rules/common.smk (the only
-    # validation of the config: the schema's type checker refuses NaN)
+    # caught by qvm.config.validate_schema, called by qvm.config_sources.resolve from
+    # workflow/rules/common.smk (the only validation of the config: the schema's type checker
+    # refuses NaN)
     "dt_nan": ["'simulation.dt' = nan", "must be a finite number"],
     "speed_zero": ["key 'speeds_kmh.0'", "less than or equal to the minimum of 0"],
     # caught by qvm.config.check_study, called next
