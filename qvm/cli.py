@@ -28,7 +28,7 @@ from . import schemas
 from .columns import METRIC_UNITS
 from .commands import ride, roads
 from .commands.common import RIDE_UNITS, check_speeds, default_speeds, format_table, warn
-from .config import find_vehicle, load_config
+from .config import load_config, locate_vehicle
 from .parameters import LAJQI2012, VehicleFileError, load_vehicle
 from .road import ISO8608Road, RoadError, SineInTime
 
@@ -156,8 +156,8 @@ def _add_runs_parser(subparsers) -> None:
 
 
 def _check_command(args) -> int:
-    config = load_config(args.config)
-    print(f"# {args.config}: valid; vehicle file {find_vehicle(config['vehicle'], args.config)}")
+    config = load_config(*args.config)
+    print(f"# {', '.join(args.config)}: valid; vehicle file {locate_vehicle(config, *args.config)}")
     print(yaml.safe_dump(config, sort_keys=False), end="")
     return 0
 
@@ -170,10 +170,16 @@ def _add_check_parser(subparsers) -> None:
         "and its vehicle file (qvm/schemas/vehicle.schema.yaml), and print the config with the "
         "schema's defaults filled in as YAML. A relative 'vehicle' path is looked up in the working "
         "directory first and, if absent there, in the config file's folder and each of its parents "
-        "(the project root, where Snakemake runs, for config/config.yaml). Exits 0 if valid, else "
+        "(the project root, where Snakemake runs, for config/config.yaml). Several files are layered "
+        "as Snakemake layers the Snakefile's config/config.yaml and each --configfile, e.g. "
+        "'qvm check config/config.yaml config/studies/passenger_car.yaml'. Exits 0 if valid, else "
         "prints the file, the key and the rule broken to stderr and exits 2.",
     )
-    check.add_argument("config", help="study config file (YAML), e.g. config/config.yaml")
+    check.add_argument(
+        "config",
+        nargs="+",
+        help="study config file(s) (YAML), merged in order, e.g. config/config.yaml config/studies/x.yaml",
+    )
     check.set_defaults(func=_check_command)
 
 

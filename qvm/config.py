@@ -30,6 +30,7 @@ __all__ = [
     "ConfigError",
     "MIN_STEPS_PER_FEATURE",
     "load_config",
+    "locate_vehicle",
     "find_vehicle",
     "validate_schema",
     "check_not_a_vehicle_file",
@@ -145,13 +146,7 @@ def find_vehicle(vehicle, config_path=None) -> Path:
     return vehicle
 
 
-def load_config(path) -> dict:
-    """Read, validate (with defaults) and check a study config file.
-
-    The vehicle file is found by :func:`find_vehicle`; the returned config keeps ``vehicle``
-    as the file wrote it.
-    """
-    path = Path(path)
+def _read_config_file(path: Path) -> dict:
     if not path.is_file():
         raise ConfigError(f"{path}: config file not found")
     try:
@@ -161,16 +156,49 @@ def load_config(path) -> dict:
     if not isinstance(config, dict):
         raise ConfigError(f"{path}: expected a mapping of study keys")
     check_not_a_vehicle_file(config, path)
-    validate_schema(config, where=str(path))
-    config.pop("replace_results")  # a permission of one workflow run (check_baseline), not a setting
-    vehicle = find_vehicle(config["vehicle"], path)
-    if not vehicle.is_file():
-        raise ConfigError(
-            f"{path}: key 'vehicle': {vehicle}: vehicle file not found; looked in the working directory "
-            f"{Path.cwd()} and in {Path(os.path.abspath(path)).parent} and its parents"
-        )
-    check_study(config, where=str(path), vehicle=vehicle)
     return config
+
+
+def load_config(*paths) -> dict:
+    """Read, merge, validate (with defaults) and check one or more study config files.
+
+    Several files are layered as Snakemake layers ``config/config.yaml`` and each
+    ``--configfile``: in order, each merged key by key into what came before, so
+    ``load_config("config/config.yaml", "config/studies/x.yaml")`` is the config study ``x``
+    runs with. The vehicle file is found by :func:`find_vehicle`, relative to the last file that
+    names it; the returned config keeps ``vehicle`` as that file wrote it.
+    """
+    from .config_sources import ConfigSources  # snakemake's own merge, loaded only here
+
+    if not paths:
+        raise ConfigError("no config file given")
+    contents = {Path(path): _read_config_file(Path(path)) for path in paths}
+    sources = ConfigSources(list(zip(map(str, contents), contents.values(), strict=True)))
+    config = sources.merged()
+    where = sources if len(paths) > 1 else str(paths[0])  # one file: every value is its or a default
+    validate_schema(config, where=where)
+    config.pop("replace_results")  # a permission of one workflow run (check_baseline), not a setting
+    check_study(config, where=where, vehicle=locate_vehicle(config, *paths))
+    return config
+
+
+def locate_vehicle(config: dict, *paths) -> Path:
+    """The vehicle file of a config read from ``paths``, found relative to the last that names it.
+
+    Raises
+    ------
+    ConfigError
+        If it is not found, naming the file whose ``vehicle`` key points nowhere.
+    """
+    named_by = next((Path(p) for p in reversed(paths) if "vehicle" in _read_config_file(Path(p))), None)
+    vehicle = find_vehicle(config["vehicle"], named_by)
+    if not vehicle.is_file():
+        folder = Path(os.path.abspath(named_by)).parent if named_by else Path.cwd()
+        raise ConfigError(
+            f"{named_by or 'config'}: key 'vehicle': {vehicle}: vehicle file not found; looked in the "
+            f"working directory {Path.cwd()} and in {folder} and its parents"
+        )
+    return vehicle
 
 
 def _whole_steps(value, dt, key, where):

@@ -239,6 +239,21 @@ def test_check_finds_the_vehicle_in_the_working_directory_first(repo_root, tmp_p
     assert "vehicle file config/vehicles/lajqi2012.yaml" in capsys.readouterr().out
 
 
+def test_check_layers_several_files_as_snakemake_does(repo_root, tmp_path, monkeypatch, capsys):
+    # a study file that only works on top of config/config.yaml (no vehicle of its own)
+    study = tmp_path / "study.yaml"
+    study.write_text("study: layered\nsobol: {n_base: 256}\n")
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", str(study)]) == 2
+    assert "'vehicle' is a required property" in capsys.readouterr().err
+    assert main(["check", str(repo_root / "config" / "config.yaml"), str(study)]) == 0
+    resolved = yaml.safe_load(capsys.readouterr().out)
+    assert resolved["study"] == "layered"
+    assert resolved["sobol"]["n_base"] == 256  # the later file wins, key by key
+    assert resolved["sobol"]["seed"] == 20120901  # a key the later file does not name stays
+    assert resolved["vehicle"] == "config/vehicles/lajqi2012.yaml"
+
+
 CHECK_REFUSES = {
     "bad study name": ("study: ../x\nvehicle: {vehicle}\n", ["key 'study'", "'../x' does not match"]),
     "bad vehicle": (
