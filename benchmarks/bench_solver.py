@@ -22,6 +22,9 @@ nothing about timings:
 5. The hand-written batched matrix exponential (``qvm.solve.foh.expm_taylor``, in balanced
    coordinates as the exact method calls it) against ``scipy.linalg.expm`` on the same stack of
    augmented 6x6 matrices: best of 3, and the largest difference relative to the largest entry.
+6. The ride metrics in the loop (``comfort=True``: Wk sections, VDV, MTVV ring buffer, RMS
+   tyre force and travel) on the linear and lift-off exact paths and on the events method:
+   ns per run-step without and with them, off and on timed alternately (best of 3 each).
 
 Run::
 
@@ -148,6 +151,31 @@ def bench_expm(params_all, sizes, repeats):
                 f"{diff / np.abs(E).max():.1e}",
             ]
         )
+    return rows
+
+
+COMFORT_PATHS = {  # label: simulate() keywords, section 6
+    "linear tyre, exact path": {},
+    **NONLINEAR_PATHS,
+}
+
+
+def bench_comfort(params_all, sizes, road, repeats):
+    """Rows of section 6: ns per run-step of each path without and with the ride metrics."""
+    rows = []
+    for label, kwargs in COMFORT_PATHS.items():
+        for n in sizes:
+            p = params_all[:n]
+            best = {False: np.inf, True: np.inf}
+            for comfort in (False, True):  # warm-up (and the compile of the comfort=True branch)
+                run_exact(p, road, comfort=comfort, **kwargs)
+            for _ in range(repeats):
+                for comfort in (False, True):
+                    t0 = time.perf_counter()
+                    run_exact(p, road, comfort=comfort, **kwargs)
+                    best[comfort] = min(best[comfort], time.perf_counter() - t0)
+            off, on = (best[c] / (n * N_SAMPLES) * 1e9 for c in (False, True))
+            rows.append([label, f"{n:,}", f"{off:.2f}", f"{on:.2f}", f"{on / off:.2f}"])
     return rows
 
 
@@ -479,6 +507,14 @@ def main(argv=None):
             f"best of {repeats} back-to-back calls after a warm-up; both on the augmented 6x6 matrices of the same runs "
             "(qvm: balancing included)",
             "this ratio is why the exact method keeps its own expm (docstring of qvm.solve.foh)",
+        ],
+    )
+    print_table(
+        "6. Ride metrics in the loop: qvm.simulate(keep_states=False) without and with comfort=True",
+        ["path", "runs", "ns/run-step off", "ns/run-step on", "on / off"],
+        bench_comfort(params_all, sizes, road, repeats),
+        note=[
+            "off and on alternate, best of each; the study's bump runs keep comfort off (the default)",
         ],
     )
     print(f"\nload average at end: {loadavg()} (1/5/15 min; timings are wall clock, shared machine)")

@@ -28,10 +28,13 @@ from a zero initial state. The digital response at f is exactly the analog one a
 (fs / pi) tan(pi f / fs): at fs = 1 kHz the magnitude errs by < 0.2 % up to 20 Hz, 0.6 % at
 40 Hz and 3.4 % at 80 Hz.
 
-Stationary and transient measures: a_w (with a settling time that drops the start, where the
-vehicle and the filter start from rest) describes a stationary ride; VDV, MTVV and the crest
-factor are meant for shocks and transients (ISO 2631-1, 6.3: use them when the crest factor
-exceeds 9).
+Stationary and transient measures: a_w and the crest factor (with a settling time that drops
+the start, where the vehicle and the filter start from rest) describe a stationary ride; VDV
+(a dose, cumulative over the whole exposure) and MTVV (the worst 1 s) are meant for shocks and
+transients (ISO 2631-1, 6.3: use them when the crest factor exceeds 9) and cover the whole
+record. The solver computes the same measures in its compiled loop
+(``qvm.simulate(..., comfort=True)``, :mod:`qvm.outputs`) with the sections of :func:`wk_sos`
+and the first settled sample of :func:`settle_start`.
 
 References
 ----------
@@ -44,7 +47,9 @@ References
 from __future__ import annotations
 
 import numpy as np
-import scipy.signal
+
+# scipy.signal is imported inside the functions of the Wk filter: it takes ~0.6 s to import,
+# and the solver imports this module for settle_start and rms on every run
 
 __all__ = [
     "WK_PARAMETERS",
@@ -52,6 +57,8 @@ __all__ = [
     "MTVV_WINDOW",
     "wk_zpk",
     "wk_magnitude",
+    "wk_sos",
+    "settle_start",
     "weight_acceleration",
     "rms",
     "vdv",
@@ -86,6 +93,9 @@ COMFORT_BANDS = (
     (2.0, "extremely uncomfortable"),
 )
 MTVV_WINDOW = 1.0  # integration time of the running RMS, clause 6.3.1 of [1]_ [s]
+# a settling time within this fraction of a step of a sample keeps that sample (rounding of
+# settle / dt, e.g. 0.3 / 0.1 = 2.9999999999999996)
+_SETTLE_GRID_RTOL = 1e-9
 
 
 def wk_zpk():
@@ -97,6 +107,8 @@ def wk_zpk():
     poles : ndarray, shape (8,), complex
     gain : float
     """
+    import scipy.signal
+
     w = {key: 2 * np.pi * value for key, value in WK_PARAMETERS.items() if key.startswith("f")}
     q = WK_PARAMETERS
     numerator = np.polymul(
@@ -119,13 +131,41 @@ def wk_magnitude(frequency):
     frequency : array_like
         f. [Hz]
     """
+    import scipy.signal
+
     f = np.asarray(frequency, dtype=float)
     _, response = scipy.signal.freqs_zpk(*wk_zpk(), worN=2 * np.pi * f.ravel())
     return np.abs(response).reshape(f.shape)
 
 
+def wk_sos(dt):
+    """Wk as digital second-order sections: the bilinear transform at step dt, no pre-warping.
+
+    Parameters
+    ----------
+    dt : float
+        Sample interval, below half the period of the 100 Hz band limit. [s]
+
+    Returns
+    -------
+    ndarray, shape (4, 6)
+        Rows (b0, b1, b2, 1, a1, a2) of ``scipy.signal.sosfilt``, run from a zero state.
+    """
+    import scipy.signal
+
+    dt = float(dt)
+    if not np.isfinite(dt) or dt <= 0:
+        raise ValueError(f"'dt' must be positive and finite; got {dt!r}")
+    if 1 / dt <= 2 * WK_PARAMETERS["f2"]:
+        raise ValueError(
+            f"dt = {dt:g} s samples at {1 / dt:g} Hz, below twice the Wk band limit "
+            f"{WK_PARAMETERS['f2']:g} Hz; expected dt < {0.5 / WK_PARAMETERS['f2']:g} s"
+        )
+    return scipy.signal.zpk2sos(*scipy.signal.bilinear_zpk(*wk_zpk(), fs=1 / dt))
+
+
 def weight_acceleration(acceleration, dt, axis=-1):
-    """Wk-weighted acceleration: the bilinear-transformed filter from rest. [m/s^2]
+    """Wk-weighted acceleration: the sections of :func:`wk_sos` from rest. [m/s^2]
 
     Parameters
     ----------
@@ -140,31 +180,44 @@ def weight_acceleration(acceleration, dt, axis=-1):
     -------
     ndarray, the shape of ``acceleration``
     """
-    dt = float(dt)
-    if not np.isfinite(dt) or dt <= 0:
-        raise ValueError(f"'dt' must be positive and finite; got {dt!r}")
-    if 1 / dt <= 2 * WK_PARAMETERS["f2"]:
-        raise ValueError(
-            f"dt = {dt:g} s samples at {1 / dt:g} Hz, below twice the Wk band limit "
-            f"{WK_PARAMETERS['f2']:g} Hz; expected dt < {0.5 / WK_PARAMETERS['f2']:g} s"
-        )
-    sos = scipy.signal.zpk2sos(*scipy.signal.bilinear_zpk(*wk_zpk(), fs=1 / dt))
-    return scipy.signal.sosfilt(sos, np.asarray(acceleration, dtype=float), axis=axis)
+    import scipy.signal
+
+    return scipy.signal.sosfilt(wk_sos(dt), np.asarray(acceleration, dtype=float), axis=axis)
+
+
+def settle_start(settle, dt, n_samples) -> int:
+    """Index of the first sample at t = k dt >= ``settle``: the start of the stationary measures.
+
+    Parameters
+    ----------
+    settle : float
+        Settling time. [s]
+    dt : float
+        [s]
+    n_samples : int
+        Samples of the record, t = 0 included; at least one must lie at or after ``settle``.
+    """
+    settle = float(settle)
+    if np.isfinite(settle) and settle >= 0:
+        steps = settle / dt
+        nearest = round(steps)
+        on_grid = abs(steps - nearest) <= _SETTLE_GRID_RTOL * max(1.0, steps)
+        start = nearest if on_grid else int(np.ceil(steps))
+        if start < n_samples:
+            return start
+    raise ValueError(
+        f"settling time {settle!r} s must lie in [0, {(n_samples - 1) * dt:g}] s, the record's span"
+    )
 
 
 def _settled(signal, dt, settle):
-    """The samples after the settling time, time on the last axis."""
+    """The samples at t >= settle (:func:`settle_start`), time on the last axis."""
     a = np.asarray(signal, dtype=float)
-    start = int(round(float(settle) / dt))
-    if settle < 0 or start >= a.shape[-1]:
-        raise ValueError(
-            f"settling time {settle!r} s must lie in [0, {a.shape[-1] * dt:g}) s, the signal's duration"
-        )
-    return a[..., start:]
+    return a[..., settle_start(settle, dt, a.shape[-1]) :]
 
 
 def rms(signal, dt, settle=0.0):
-    """RMS over the samples after ``settle``: a_w for a weighted acceleration. [unit of signal]
+    """RMS over the samples at t >= ``settle``: a_w for a weighted acceleration. [unit of signal]
 
     Parameters
     ----------
@@ -203,7 +256,7 @@ def mtvv(signal, dt, settle=0.0, window=MTVV_WINDOW):
 
 
 def crest_factor(signal, dt, settle=0.0):
-    """max |a| / RMS after ``settle``. [-]"""
+    """max |a| / RMS, both over t >= ``settle``. [-]"""
     a = _settled(signal, dt, settle)
     return np.abs(a).max(axis=-1) / np.sqrt(np.mean(a**2, axis=-1))
 
@@ -211,8 +264,9 @@ def crest_factor(signal, dt, settle=0.0):
 def comfort_metrics(acceleration, dt, settle=0.0):
     """ISO 2631-1 measures of a sampled vertical acceleration.
 
-    The acceleration is weighted from t = 0 (:func:`weight_acceleration`); the measures use
-    the samples after ``settle``.
+    The acceleration is weighted from t = 0 (:func:`weight_acceleration`). The stationary
+    measures, a_w and the crest factor, use the samples at t >= ``settle``; the transients,
+    VDV (a dose over the whole exposure) and MTVV, the whole record.
 
     Parameters
     ----------
@@ -221,7 +275,7 @@ def comfort_metrics(acceleration, dt, settle=0.0):
     dt : float
         [s]
     settle : float
-        Settling time. [s]
+        Settling time of the stationary measures. [s]
 
     Returns
     -------
@@ -232,8 +286,8 @@ def comfort_metrics(acceleration, dt, settle=0.0):
     weighted = weight_acceleration(acceleration, dt)
     return {
         "rms_weighted_body_acc": rms(weighted, dt, settle),
-        "vdv": vdv(weighted, dt, settle),
-        "mtvv": mtvv(weighted, dt, settle),
+        "vdv": vdv(weighted, dt),
+        "mtvv": mtvv(weighted, dt),
         "crest_factor": crest_factor(weighted, dt, settle),
     }
 

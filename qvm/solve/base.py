@@ -6,7 +6,8 @@ A runner takes one :class:`Problem`, already checked by the front end
 states : ndarray, shape (n_runs, n_out, 4) or None
     (z_u, z_s, v_u, v_s) at every ``decimate``-th sample; None when ``keep_states`` is False.
 metrics : dict of str to ndarray, shape (n_runs,)
-    The metrics of :mod:`qvm.outputs`, in the order of ``METRIC_NAMES``, from every sample.
+    The metrics of :mod:`qvm.outputs` from every full-rate sample, in the order of
+    ``METRIC_NAMES``, then ``RIDE_METRIC_NAMES`` when ``comfort`` is set.
 info : dict
     Solver details for :attr:`qvm.solve.SimulationResult.info` (e.g. ``substeps``).
 """
@@ -21,7 +22,7 @@ from .. import outputs
 from ..model import N_STATES, ForceModel
 from ..road import Road
 
-__all__ = ["Problem", "allocate", "compiled_output"]
+__all__ = ["Problem", "Allocation", "allocate", "compiled_output"]
 
 
 class Problem(NamedTuple):
@@ -53,6 +54,13 @@ class Problem(NamedTuple):
         The road the solve_ivp methods integrate.
     rtol, atol : float
         Tolerances of the solve_ivp methods.
+    settle : float
+        Start of the stationary measures. [s]
+    settle_start : int
+        Index of the first full-rate sample at t >= ``settle``
+        (:func:`qvm.comfort.settle_start`).
+    comfort : bool
+        Also compute the ride metrics (ISO 2631-1 comfort, RMS tyre force, DLC, RMS travel).
     """
 
     params: np.ndarray
@@ -69,23 +77,46 @@ class Problem(NamedTuple):
     road_input: str
     rtol: float
     atol: float
+    settle: float
+    settle_start: int
+    comfort: bool
 
 
-def allocate(problem: Problem):
-    """The arrays a compiled runner writes: states and metrics.
+class Allocation(NamedTuple):
+    """The arrays a compiled runner writes, and the ride metrics' filter and window.
 
-    Returns
-    -------
+    Attributes
+    ----------
     states : ndarray, shape (n_runs, n_out, 4), or (n_runs, 0, 4) when no states are kept
     metric_array : ndarray, shape (n_runs, N_METRICS)
+    ride_array : ndarray, shape (n_runs, N_RIDE_METRICS), or (n_runs, 0) without ``comfort``
+    sos : ndarray, shape (n_sections, 6)
+        Wk sections at the run's dt (:func:`qvm.comfort.wk_sos`); no rows without ``comfort``.
+    n_window : int
+        Samples of the MTVV window; 0 without ``comfort``.
     """
+
+    states: np.ndarray
+    metric_array: np.ndarray
+    ride_array: np.ndarray
+    sos: np.ndarray
+    n_window: int
+
+
+def allocate(problem: Problem) -> Allocation:
+    """The arrays a compiled runner writes: states, metrics and ride metrics."""
     n_runs = problem.params.shape[0]
     n_out = (problem.z_r.size - 1) // problem.decimate + 1
     states = np.empty((n_runs, n_out if problem.keep_states else 0, N_STATES))
-    return states, np.empty((n_runs, outputs.N_METRICS))
+    sos, n_window, n_ride = outputs.ride_accumulator(problem.comfort, problem.dt)
+    return Allocation(
+        states, np.empty((n_runs, outputs.N_METRICS)), np.empty((n_runs, n_ride)), sos, n_window
+    )
 
 
-def compiled_output(problem: Problem, states, metric_array):
+def compiled_output(problem: Problem, arrays: Allocation):
     """(states, metrics) of the runner contract from the arrays of :func:`allocate`."""
-    metrics = {name: metric_array[:, i] for i, name in enumerate(outputs.METRIC_NAMES)}
-    return (states if problem.keep_states else None), metrics
+    metrics = {name: arrays.metric_array[:, i] for i, name in enumerate(outputs.METRIC_NAMES)}
+    if problem.comfort:
+        metrics |= {name: arrays.ride_array[:, i] for i, name in enumerate(outputs.RIDE_METRIC_NAMES)}
+    return (arrays.states if problem.keep_states else None), metrics

@@ -58,7 +58,7 @@ def run(problem: Problem):
     """Runner of the events method (see :mod:`qvm.solve.base` for the contract)."""
     laws = problem.forces
     substeps = substeps_per_run(problem)
-    states, metric_array = allocate(problem)
+    arrays = allocate(problem)
     _events_kernel(
         pack_run_params(problem.params),
         laws.damper_velocity,
@@ -71,10 +71,14 @@ def run(problem: Problem):
         problem.dt,
         substeps,
         problem.decimate,
-        states,
-        metric_array,
+        arrays.states,
+        arrays.metric_array,
+        problem.settle_start,
+        arrays.sos,
+        arrays.n_window,
+        arrays.ride_array,
     )
-    return *compiled_output(problem, states, metric_array), {"substeps": int(substeps.max())}
+    return *compiled_output(problem, arrays), {"substeps": int(substeps.max())}
 
 
 def substeps_per_run(problem: Problem) -> np.ndarray:
@@ -282,7 +286,23 @@ def step_with_events(x, s, s_end, u0, slope, pr, nodes_v, nodes_phi, kinks, stop
 
 @njit(parallel=True, cache=True)
 def _events_kernel(
-    run_params, nodes_v, nodes_phi, kinks, stops, liftoff, u, x0, dt, substeps, decimate, states, metric_array
+    run_params,
+    nodes_v,
+    nodes_phi,
+    kinks,
+    stops,
+    liftoff,
+    u,
+    x0,
+    dt,
+    substeps,
+    decimate,
+    states,
+    metric_array,
+    settle_start,
+    sos,
+    n_window,
+    ride_array,
 ):
     """RK4 with located switching instants for every run, folding metrics in.
 
@@ -291,12 +311,14 @@ def _events_kernel(
 
     run_params : (n_runs, N_RUN_PARAMS) of :func:`pack_run_params`; u : (n_steps + 1,) road,
     linear between samples; states : (n_runs, n_out, 4) or (n_runs, 0, 4); metric_array :
-    (n_runs, N_METRICS), written.
+    (n_runs, N_METRICS), written; settle_start, sos, n_window, ride_array : as for
+    :func:`~qvm.solve.exact.exact_kernel` (one lane a run here).
     """
-    # ~65 lines in one kernel: the run's state lives in scalars across the step, substep and
+    # ~75 lines in one kernel: the run's state lives in scalars across the step, substep and
     # metric updates; split into functions it would travel through arrays in the hot loop.
     n = u.shape[0]
     keep = states.shape[1] > 0
+    ride = ride_array.shape[1] > 0
     n_switch = SWITCH_KINKS + kinks.shape[0]
     for r in prange(run_params.shape[0]):
         pr = run_params[r]
@@ -311,10 +333,18 @@ def _events_kernel(
         z_u, z_s, v_u, v_s = x[0], x[1], x[2], x[3]
         _any_switch(active, g, z_u, z_s, v_u, v_s, u[0], pr, kinks, stops)
         acc = np.empty((outputs.N_METRICS, 1))
+        racc = np.zeros((outputs.RIDE_SLOTS + 2 * sos.shape[0], 1))
+        ring = np.zeros((n_window, 1))
+        a_in, f_in, t_in = np.empty(1), np.empty(1), np.empty(1)
+        weight = outputs.settled_weight(0, settle_start)
         contact = forces.contact_force(pr[F_STATIC], pr[K_T], u[0], z_u)
         f_z = forces.tire_force(contact, liftoff)
         f_susp = forces.suspension_force(z_u - z_s, v_u - v_s, pr[K_S], pr[C_D], nodes_v, nodes_phi, stops)
-        outputs.metric_init(acc, 0, contact, f_z, f_susp * pr[INV_M_S], f_z - pr[F_STATIC], z_s - z_u)
+        outputs.metric_init(acc, 0, contact, f_z, f_susp * pr[INV_M_S], f_z - pr[F_STATIC], z_s - z_u, weight)
+        if ride:
+            a_in[0], f_in[0], t_in[0] = f_susp * pr[INV_M_S], f_z - pr[F_STATIC], z_s - z_u
+            pos, full = outputs.ride_window(0, n_window)
+            outputs.ride_update(racc, ring, sos, a_in, f_in, t_in, weight, pos, full)
         if keep:
             for i in range(4):
                 states[r, 0, i] = x[i]
@@ -341,11 +371,19 @@ def _events_kernel(
             f_susp = forces.suspension_force(
                 z_u - z_s, v_u - v_s, pr[K_S], pr[C_D], nodes_v, nodes_phi, stops
             )
+            weight = outputs.settled_weight(k + 1, settle_start)
+            a_s = f_susp * pr[INV_M_S]
             outputs.metric_update(
-                acc, 0, contact, contact_new, f_z, f_susp * pr[INV_M_S], f_z - pr[F_STATIC], z_s - z_u, dt
+                acc, 0, contact, contact_new, f_z, a_s, f_z - pr[F_STATIC], z_s - z_u, dt, weight
             )
+            if ride:
+                a_in[0], f_in[0], t_in[0] = a_s, f_z - pr[F_STATIC], z_s - z_u
+                pos, full = outputs.ride_window(k + 1, n_window)
+                outputs.ride_update(racc, ring, sos, a_in, f_in, t_in, weight, pos, full)
             contact = contact_new
             if keep and (k + 1) % decimate == 0:
                 m = (k + 1) // decimate
                 states[r, m, 0], states[r, m, 1], states[r, m, 2], states[r, m, 3] = z_u, z_s, v_u, v_s
-        outputs.metric_finish(acc, 0, n, metric_array[r])
+        outputs.metric_finish(acc, 0, n - settle_start, metric_array[r])
+        if ride:
+            outputs.ride_finish(racc, 0, n - settle_start, n_window, dt, pr[F_STATIC], ride_array[r])

@@ -42,7 +42,7 @@ def run(problem: Problem):
     """Runner of the exact method (see :mod:`qvm.solve.base` for the contract)."""
     p, laws = problem.params, problem.forces
     substeps = substeps_per_run(problem)  # RK4 steps per dt of the lift-off switching steps
-    states, metric_array = allocate(problem)
+    arrays = allocate(problem)
     exact_kernel(
         _coefficients(p, laws.liftoff, problem.dt),
         pack_run_params(p),
@@ -56,11 +56,15 @@ def run(problem: Problem):
         problem.dt,
         substeps,
         problem.decimate,
-        states,
-        metric_array,
+        arrays.states,
+        arrays.metric_array,
+        problem.settle_start,
+        arrays.sos,
+        arrays.n_window,
+        arrays.ride_array,
     )
     info = {"substeps": int(substeps.max())} if laws.liftoff else {}
-    return *compiled_output(problem, states, metric_array), info
+    return *compiled_output(problem, arrays), info
 
 
 def _coefficients(p, liftoff, dt):
@@ -133,6 +137,16 @@ def _flight_step(c, j, z_u, z_s, v_u, v_s):
     )
 
 
+@njit(cache=True, inline="always")
+def _ride_inputs(x, contact, ph, liftoff, a_s, f_tire, travel):
+    """a_s, f_tire and travel of every lane from its state x (4, LANES) and contact function."""
+    for j in range(LANES):
+        f_susp = forces.linear_suspension_force(x[0, j] - x[1, j], x[2, j] - x[3, j], ph[K_S, j], ph[C_D, j])
+        a_s[j] = f_susp * ph[INV_M_S, j]
+        f_tire[j] = forces.tire_force(contact[j], liftoff) - ph[F_STATIC, j]
+        travel[j] = x[1, j] - x[0, j]
+
+
 @njit(parallel=True, cache=True)
 def exact_kernel(
     coef,
@@ -149,6 +163,10 @@ def exact_kernel(
     decimate,
     states,
     metric_array,
+    settle_start,
+    sos,
+    n_window,
+    ride_array,
 ):
     """The exact recurrence for every run, folding metrics in.
 
@@ -156,12 +174,15 @@ def exact_kernel(
     lane loop vectorises and the serial dependence of one run's steps is hidden. Pass 1
     advances every lane by its exact step; with ``liftoff`` the lane's mode (contact or
     flight) selects the step, and lanes whose contact function changed sign are flagged and
-    redone in pass 2 with located switching instants; pass 3 folds the metrics in.
+    redone in pass 2 with located switching instants; pass 3 folds the metrics in. With ride
+    metrics, a last pass runs the Wk sections and the ride sums across the lanes.
 
     coef : (n_runs, N_COEF) of :func:`_coefficients`; run_params : (n_runs, N_RUN_PARAMS) of
     :func:`~qvm.solve.events.pack_run_params`; u : (n_steps + 1,) road; x0 : (n_runs, 4);
     states : (n_runs, n_out, 4) or (n_runs, 0, 4) for metrics only; metric_array : (n_runs,
-    N_METRICS), written.
+    N_METRICS), written; settle_start : first sample of the stationary measures; sos, n_window :
+    Wk sections and MTVV window of :func:`qvm.outputs.ride_accumulator`; ride_array : (n_runs,
+    N_RIDE_METRICS) written, or (n_runs, 0) to skip the ride metrics.
     """
     # One kernel of ~100 lines rather than helpers: the three passes share the lane arrays
     # of a block, and the lane loops of passes 1 and 3 must stay inside one function for
@@ -169,6 +190,7 @@ def exact_kernel(
     n_runs = coef.shape[0]
     n = u.shape[0]
     keep = states.shape[1] > 0
+    ride = ride_array.shape[1] > 0
     for block in prange((n_runs + LANES - 1) // LANES):
         r0 = block * LANES
         n_lanes = min(LANES, n_runs - r0)
@@ -184,6 +206,12 @@ def exact_kernel(
         active[SWITCH_CONTACT] = True  # the only switch of the exact path: its suspension is linear
         g = np.zeros(active.shape[0])
         xs = np.empty(4)
+        racc = np.zeros((outputs.RIDE_SLOTS + 2 * sos.shape[0], LANES))
+        ring = np.zeros((n_window, LANES))
+        a_in = np.empty(LANES)
+        f_in = np.empty(LANES)
+        t_in = np.empty(LANES)
+        weight = outputs.settled_weight(0, settle_start)
         for j in range(LANES):
             r = r0 + min(j, n_lanes - 1)  # spare lanes repeat the last run
             for i in range(N_COEF):
@@ -198,7 +226,13 @@ def exact_kernel(
                 x[0, j] - x[1, j], x[2, j] - x[3, j], ph[K_S, j], ph[C_D, j]
             )
             a_s = f_susp * ph[INV_M_S, j]
-            outputs.metric_init(acc, j, contact[j], f_z, a_s, f_z - ph[F_STATIC, j], x[1, j] - x[0, j])
+            outputs.metric_init(
+                acc, j, contact[j], f_z, a_s, f_z - ph[F_STATIC, j], x[1, j] - x[0, j], weight
+            )
+        if ride:
+            _ride_inputs(x, contact, ph, liftoff, a_in, f_in, t_in)
+            pos, full = outputs.ride_window(0, n_window)
+            outputs.ride_update(racc, ring, sos, a_in, f_in, t_in, weight, pos, full)
         if keep:
             for j in range(n_lanes):
                 for i in range(4):
@@ -207,6 +241,7 @@ def exact_kernel(
             u0 = u[k]
             u1 = u[k + 1]
             du = u1 - u0
+            weight = outputs.settled_weight(k + 1, settle_start)
             if liftoff:  # pass 1: each lane's mode selects its exact step
                 for j in range(LANES):
                     z_u, z_s, v_u, v_s = x[0, j], x[1, j], x[2, j], x[3, j]
@@ -231,7 +266,7 @@ def exact_kernel(
                         * ph[INV_M_S, j]
                     )
                     outputs.metric_update(
-                        acc, j, contact[j], contact_j, f_z, a_s, f_z - ph[F_STATIC, j], n1 - n0, dt
+                        acc, j, contact[j], contact_j, f_z, a_s, f_z - ph[F_STATIC, j], n1 - n0, dt, weight
                     )
                     contact[j] = contact_j
             if liftoff:  # pass 2: steps over which the tyre lands or lifts
@@ -264,13 +299,30 @@ def exact_kernel(
                         * ph[INV_M_S, j]
                     )
                     outputs.metric_update(
-                        acc, j, contact[j], contact_new[j], f_z, a_s, f_z - ph[F_STATIC, j], n1 - n0, dt
+                        acc,
+                        j,
+                        contact[j],
+                        contact_new[j],
+                        f_z,
+                        a_s,
+                        f_z - ph[F_STATIC, j],
+                        n1 - n0,
+                        dt,
+                        weight,
                     )
                     contact[j] = contact_new[j]
+            if ride:  # last pass: Wk and the ride sums, across the lanes
+                _ride_inputs(x, contact, ph, liftoff, a_in, f_in, t_in)
+                pos, full = outputs.ride_window(k + 1, n_window)
+                outputs.ride_update(racc, ring, sos, a_in, f_in, t_in, weight, pos, full)
             if keep and (k + 1) % decimate == 0:
                 m = (k + 1) // decimate
                 for j in range(n_lanes):
                     for i in range(4):
                         states[r0 + j, m, i] = x[i, j]
         for j in range(n_lanes):
-            outputs.metric_finish(acc, j, n, metric_array[r0 + j])
+            outputs.metric_finish(acc, j, n - settle_start, metric_array[r0 + j])
+            if ride:
+                outputs.ride_finish(
+                    racc, j, n - settle_start, n_window, dt, ph[F_STATIC, j], ride_array[r0 + j]
+                )

@@ -11,6 +11,8 @@ from functools import partial
 
 import numpy as np
 
+from ..columns import METRIC_NAMES
+from ..comfort import MTVV_WINDOW, settle_start, wk_sos
 from ..model import N_STATES, check_time_step, force_model
 from ..parameters import PARAMETER_NAMES, VehicleSpec, as_batch
 from ..road import Road
@@ -52,6 +54,8 @@ def simulate(
     road_input="continuous",
     rtol=1e-10,
     atol=1e-13,
+    settle=0.0,
+    comfort=False,
 ) -> SimulationResult:
     """Simulate every parameter set of a batch over one road.
 
@@ -87,6 +91,18 @@ def simulate(
         through the samples that the exact method integrates.
     rtol, atol : float
         Tolerances of the solve_ivp methods.
+    settle : float
+        Settling time: the stationary measures (the RMS metrics, a_w, crest factor, DLC; see
+        :data:`qvm.columns.STATIONARY_METRIC_NAMES`) use the samples at t >= settle, the
+        transients (peaks, minimum tyre force, contact loss, VDV, MTVV) the whole run. Default 0:
+        every metric over the whole run. On a random road the vehicle starts at rest; see
+        :func:`qvm.spectral.settling_time`. [s]
+    comfort : bool
+        Also compute the ride metrics (:data:`qvm.columns.RIDE_METRIC_UNITS`: ISO 2631-1 a_w,
+        VDV, MTVV, crest factor; RMS tyre force, DLC, RMS travel) in the loop, from the
+        full-rate states of every method. Opt-in: they cost about a third more per step on the
+        exact path (docs/design.md, section 4). Needs dt < 5 ms (the Wk band limit) and a run of
+        at least the 1 s MTVV window.
 
     Returns
     -------
@@ -101,8 +117,10 @@ def simulate(
     problem = _problem(
         params, road, speed_kmh, laws, dt, duration, initial_state, rtol=rtol, atol=atol, **options
     )
+    problem = _with_ride_options(problem, settle, comfort)
     states, metric_values, info = METHODS[method](problem)
-    _check_finite(np.column_stack(list(metric_values.values())), problem.params, method)
+    # the core metrics show any divergence; a crest factor is NaN on a road without input
+    _check_finite(np.column_stack([metric_values[name] for name in METRIC_NAMES]), problem.params, method)
     return SimulationResult(
         params=problem.params,
         timepts=problem.timepts[:: problem.decimate],
@@ -157,7 +175,29 @@ def _problem(
         road_input=road_input,
         rtol=rtol,
         atol=atol,
+        settle=0.0,
+        settle_start=0,
+        comfort=False,
     )
+
+
+def _with_ride_options(problem, settle, comfort):
+    """The problem with its settling time and ride metrics, checked against its grid."""
+    n_samples = problem.timepts.size
+    try:
+        start = settle_start(settle, problem.dt, n_samples)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"'settle' must be a time in [0, duration] = [0, {problem.timepts[-1]:g}] s; got {settle!r}"
+        ) from None
+    if comfort:
+        wk_sos(problem.dt)  # refuses a step too coarse for the Wk band limit
+        if n_samples < round(MTVV_WINDOW / problem.dt):
+            raise ValueError(
+                f"comfort=True needs a run of at least the {MTVV_WINDOW:g} s MTVV window; "
+                f"got duration = {problem.timepts[-1]:g} s"
+            )
+    return problem._replace(settle=float(settle), settle_start=start, comfort=bool(comfort))
 
 
 def time_grid(dt, duration):

@@ -30,7 +30,9 @@ def run_solve_ivp(method: str, problem: Problem):
 
 def _decimated(problem: Problem, full):
     """(states, metrics, info) from the full-rate states, shape (n_runs, n_steps + 1, 4)."""
-    metrics = outputs.metrics(problem.params, problem.timepts, problem.z_r, full, problem.forces)
+    metrics = outputs.metrics(
+        problem.params, problem.timepts, problem.z_r, full, problem.forces, problem.settle, problem.comfort
+    )
     states = full[:, :: problem.decimate].copy() if problem.keep_states else None
     return states, metrics, {}
 
