@@ -413,6 +413,17 @@ def test_sobol_indices_figure_draws_the_table(figures, tmp_path):
     assert len(_error_bars(error_collections[1])[0]) == len(order)  # the NaN was in the first panel only
 
 
+def test_sobol_s2_figure_without_second_order_says_so(figures, tmp_path):
+    # sobol.second_order: false leaves indices_s2.parquet empty; the job must still write its figure
+    empty = _indices_s2(np.random.default_rng(10)).iloc[:0]
+    path = plots.sobol_s2_figure(empty, tmp_path / "s2.png", title="t")
+    assert path.stat().st_size > 0
+    (fig,) = figures
+    texts = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert any("sobol.second_order: false" in text for text in texts)
+    assert not any(ax.images for ax in fig.axes)
+
+
 def test_sobol_s2_figure_draws_the_table(figures, tmp_path):
     table = _indices_s2(np.random.default_rng(10))
     plots.sobol_s2_figure(table, tmp_path / "s2.png", title="t")

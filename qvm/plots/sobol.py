@@ -267,6 +267,16 @@ def _convergence_lines(ax, g, colors, cap):
         ax.scatter(*np.transpose(points), s=9, c=point_colors, zorder=2.5)
 
 
+def _no_s2_figure(path, *, title, dpi):
+    """One empty panel saying why there is no heat map: a figure that exists, and says so."""
+    fig, axes = layout.panels(1, 1, panel=(5.0, 1.6), margins=(0.3, 0.6, 0.3, 0.3))
+    ax = axes[0, 0]
+    ax.set_axis_off()
+    _note(ax, "no second-order indices: the study ran with sobol.second_order: false")
+    layout.suptitle(fig, title, fontsize=11)
+    return layout.save(fig, path, dpi)
+
+
 def sobol_s2_figure(indices_s2, path, *, title, dpi=120, degenerate=None):
     """Second-order indices S2 as heat maps: one row a metric, one column a speed.
 
@@ -278,6 +288,8 @@ def sobol_s2_figure(indices_s2, path, *, title, dpi=120, degenerate=None):
         Reason by (metric, speed [km/h]) of the degenerate cases: their maps are left empty.
     """
     degenerate = degenerate or {}
+    if indices_s2.empty:  # sobol.second_order: false, the design has no second-order terms
+        return _no_s2_figure(path, title=title, dpi=dpi)
     metrics = list(dict.fromkeys(indices_s2["metric"]))
     speeds = sorted(indices_s2["speed_kmh"].unique())
     fig, axes = layout.panels(
