@@ -67,8 +67,8 @@ RIDE_METRIC_UNITS = {
 RIDE_METRIC_DESCRIPTIONS = {
     "rms_weighted_body_acc": "ISO 2631-1 a_w: RMS of the Wk-weighted body acceleration, ride comfort; "
     "stationary, t >= settle",
-    "vdv": "ISO 2631-1 vibration dose value (sum a_w^4 dt)^(1/4), ride comfort; transient (a dose, "
-    "cumulative over the exposure), whole run",
+    "vdv": "ISO 2631-1 vibration dose value (sum a_w^4 dt)^(1/4), a dose cumulative over the exposure, "
+    "ride comfort; transient, whole run",
     "mtvv": "ISO 2631-1 maximum transient vibration value: largest 1 s running RMS of a_w; transient, "
     "whole run",
     "crest_factor": "max|a_w| / a_w, both over t >= settle (ISO 2631-1: the basic method holds up to 9); "

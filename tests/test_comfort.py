@@ -10,9 +10,11 @@ from qvm.comfort import (
     crest_factor,
     mtvv,
     rms,
+    settle_start,
     vdv,
     weight_acceleration,
     wk_magnitude,
+    wk_sos,
 )
 
 # ISO 2631-1:1997 Table 3, Wk x 1000 at the nominal one-third-octave frequencies [Hz]
@@ -69,6 +71,41 @@ def test_time_domain_filter_follows_wk_within_half_a_percent_to_31_5_hz(frequenc
 def test_weighting_refuses_a_step_that_cannot_hold_the_band():
     with pytest.raises(ValueError, match="below twice the Wk band limit"):
         weight_acceleration(np.zeros(10), 0.01)
+    with pytest.raises(ValueError, match="below twice the Wk band limit"):
+        wk_sos(0.005)
+
+
+def test_wk_sections_are_normalised_for_the_compiled_recursion():
+    """The solver's loop runs b0 x + ..., - a1 y - a2 y: it needs a0 = 1 in every section."""
+    sos = wk_sos(DT)
+    assert sos.shape == (4, 6)
+    np.testing.assert_array_equal(sos[:, 3], 1.0)
+    # from rest, the response to a unit impulse is the product of the sections' responses
+    impulse = np.zeros(64)
+    impulse[0] = 1.0
+    assert weight_acceleration(impulse, DT)[0] == pytest.approx(np.prod(sos[:, 0]), rel=1e-14)
+
+
+SETTLE_CASES = {
+    # settle [s], dt [s], first kept sample
+    "zero": (0.0, 1e-3, 0),
+    "on the grid": (2.0, 1e-3, 2000),
+    "on the grid, rounded below": (0.3, 0.1, 3),  # 0.3 / 0.1 = 2.9999999999999996
+    "between samples": (0.0014, 1e-3, 2),  # t = 0.001 < 0.0014 is dropped
+    "just past a sample": (0.0020001, 1e-3, 3),
+    "the last sample": (9.999, 1e-3, 9999),
+}
+
+
+@pytest.mark.parametrize(("settle", "dt", "start"), list(SETTLE_CASES.values()), ids=list(SETTLE_CASES))
+def test_settle_start_is_the_first_sample_at_or_after_settle(settle, dt, start):
+    assert settle_start(settle, dt, 10_000) == start
+
+
+@pytest.mark.parametrize("settle", [-1e-3, float("nan"), float("inf"), 0.0095], ids=str)
+def test_settle_start_refuses_a_time_outside_the_record(settle):
+    with pytest.raises(ValueError, match=r"must lie in \[0, 0.009\] s"):
+        settle_start(settle, 1e-3, 10)
 
 
 AMPLITUDE = 1.3  # [m/s^2]
@@ -97,6 +134,19 @@ def test_settling_time_drops_the_start(sine):
     assert rms(shocked, DT, settle=0.5) == pytest.approx(AMPLITUDE / np.sqrt(2), rel=1e-12)
     assert vdv(shocked, DT, settle=0.5) == pytest.approx((3 * AMPLITUDE**4 * 9.5 / 8) ** 0.25, rel=1e-12)
     assert rms(shocked, DT) > 10
+
+
+def test_stationary_measures_settle_and_transients_cover_the_whole_record(sine):
+    """a_w and the crest factor drop t < settle; VDV (a dose) and MTVV keep the start-up shock."""
+    shocked = sine.copy()
+    shocked[:500] = 50.0
+    settled = comfort_metrics(shocked, DT, settle=2.0)
+    weighted = weight_acceleration(shocked, DT)
+    assert settled["rms_weighted_body_acc"] == pytest.approx(rms(weighted[2000:], DT), rel=1e-12)
+    assert settled["crest_factor"] == pytest.approx(crest_factor(weighted[2000:], DT), rel=1e-12)
+    assert settled["vdv"] == pytest.approx(vdv(weighted, DT), rel=1e-12)
+    assert settled["mtvv"] == pytest.approx(mtvv(weighted, DT), rel=1e-12)
+    assert settled["mtvv"] > 5 * settled["rms_weighted_body_acc"]  # the shock is in MTVV
 
 
 def test_mtvv_finds_a_one_second_burst():

@@ -1,12 +1,24 @@
-"""qvm.outputs: channels of eq. (9), (16), (17) and the metrics, on hand-made data."""
+"""qvm.outputs: channels of eq. (9), (16), (17) and the metrics, on hand-made data; the ride
+metrics of the solver loop against qvm.comfort and numpy on the channels of the same run."""
 
 import numpy as np
 import pytest
 
 from qvm import outputs
-from qvm.outputs import CHANNEL_UNITS, METRIC_NAMES, METRIC_UNITS, channels, metrics
-from qvm.parameters import LAJQI2012
-from qvm.road import paper_road
+from qvm.columns import METRIC_DESCRIPTIONS, RIDE_METRIC_DESCRIPTIONS, STATIONARY_METRIC_NAMES
+from qvm.comfort import comfort_metrics, wk_magnitude
+from qvm.model import frequency_response
+from qvm.outputs import (
+    CHANNEL_UNITS,
+    METRIC_NAMES,
+    METRIC_UNITS,
+    RIDE_METRIC_NAMES,
+    RIDE_METRIC_UNITS,
+    channels,
+    metrics,
+)
+from qvm.parameters import LAJQI2012, Damper, Stop, Suspension
+from qvm.road import ISO8608Road, SineInTime, paper_road
 from qvm.solve import simulate
 
 # docs/design.md, section 2, in order
@@ -143,3 +155,133 @@ FRACTION_CASES = {
 @pytest.mark.parametrize(("a", "b", "fraction"), list(FRACTION_CASES.values()), ids=list(FRACTION_CASES))
 def test_negative_fraction_of_a_linear_segment(a, b, fraction):
     assert outputs.negative_fraction(a, b) == pytest.approx(fraction, abs=1e-15)
+
+
+# --- ride metrics ------------------------------------------------------------------------------
+
+
+def test_ride_metric_names_units_and_classes():
+    assert RIDE_METRIC_UNITS == {
+        "rms_weighted_body_acc": "m/s^2", "vdv": "m/s^1.75", "mtvv": "m/s^2", "crest_factor": "1",
+        "rms_tire_force": "N", "dlc": "1", "rms_travel": "m",
+    }  # fmt: skip
+    assert RIDE_METRIC_NAMES == tuple(RIDE_METRIC_UNITS)
+    descriptions = {**METRIC_DESCRIPTIONS, **RIDE_METRIC_DESCRIPTIONS}
+    assert list(descriptions) == [*METRIC_NAMES, *RIDE_METRIC_NAMES]
+    for name, text in descriptions.items():
+        kind = "stationary, t >= settle" if name in STATIONARY_METRIC_NAMES else "transient, whole run"
+        assert text.endswith(kind), name
+    assert set(STATIONARY_METRIC_NAMES) == {
+        "rms_body_acc", "rms_weighted_body_acc", "crest_factor", "rms_tire_force", "dlc", "rms_travel",
+    }  # fmt: skip
+
+
+def test_ride_metrics_only_when_asked():
+    kwargs = {"duration": 2.0, "keep_states": False}
+    assert tuple(simulate(LAJQI2012, paper_road(), 20, **kwargs).metrics) == METRIC_NAMES
+    both = simulate(LAJQI2012, paper_road(), 20, comfort=True, **kwargs).metrics
+    assert tuple(both) == (*METRIC_NAMES, *RIDE_METRIC_NAMES)
+
+
+# the suspension of tests/test_nonlinear.py: asymmetric damper, cubic bump stop, rebound stop
+NONLINEAR = Suspension(
+    damper=Damper.asymmetric(compression=3000.0, rebound=7000.0, reference=LAJQI2012.parameters.c_d),
+    bump_stop=Stop(gap=0.03, stiffness=1.0e5, cubic=1.0e7),
+    rebound_stop=Stop(gap=0.04, stiffness=1.0e5),
+)
+IN_LOOP_PATHS = {  # simulate() keywords of each compiled path
+    "exact": {},
+    "exact, lift-off tyre": {"tire": "liftoff"},
+    "events": {"tire": "liftoff", "suspension": NONLINEAR},
+}
+RIDE_ROADS = {  # road, speed [km/h], settle [s]: the bumps (the tyre lifts off) and a random road
+    "bumps 20 km/h": (paper_road(), 20.0, 1.5),
+    "ISO C 72 km/h": (ISO8608Road("C", length=1000.0, seed=3), 72.0, 4.0),
+}
+# In the loop a_s = f_susp * (1/m_s), in the channels f_susp / m_s: one rounding apart. Wk's
+# slowest pole lies 2e-3 inside the unit circle at 1 ms, so the recursion can amplify that by
+# ~1e3, and the sums over 1e4 samples add ~1e2 roundings: ~1e-11 at worst (measured <= 6e-13)
+IN_LOOP_RTOL = 1e-10
+
+
+@pytest.mark.parametrize("road_key", list(RIDE_ROADS), ids=list(RIDE_ROADS))
+@pytest.mark.parametrize("path", list(IN_LOOP_PATHS), ids=list(IN_LOOP_PATHS))
+def test_in_loop_ride_metrics_equal_comfort_metrics_on_the_channels(table3, path, road_key):
+    """The compiled Wk sections and sums against qvm.comfort and numpy on the full-rate channels
+    of the same run, for a batch that fills one lane block and part of the next."""
+    bounds = np.array(list(table3.values()))
+    params = bounds[:, 0] + np.random.default_rng(12).random((37, 5)) * (bounds[:, 1] - bounds[:, 0])
+    road, speed, settle = RIDE_ROADS[road_key]
+    result = simulate(params, road, speed, duration=12.0, settle=settle, comfort=True, **IN_LOOP_PATHS[path])
+    ch = result.channels()
+    expected = comfort_metrics(ch["a_s"], result.dt, settle)
+    stationary = result.timepts >= settle
+    expected["rms_tire_force"] = np.sqrt(np.mean(ch["f_tire"][:, stationary] ** 2, axis=1))
+    expected["dlc"] = expected["rms_tire_force"] / (9.81 * (params[:, 3] + params[:, 4]))
+    expected["rms_travel"] = np.sqrt(np.mean(ch["travel"][:, stationary] ** 2, axis=1))
+    for name in RIDE_METRIC_NAMES:
+        np.testing.assert_allclose(result.metrics[name], expected[name], rtol=IN_LOOP_RTOL, err_msg=name)
+    if road_key.startswith("bumps") and "lift-off" in path:
+        assert (result.metrics["contact_loss_events"] > 0).sum() >= 10  # the flight steps are covered
+
+
+SINE_AMPLITUDE = 0.01  # [m]
+SINE_SETTLE = 10.0  # [s]: the slowest transient, Wk's 0.4 Hz high pass, has decayed by e^-17
+
+
+@pytest.mark.parametrize("frequency", [0.5, 1.0, 2.0, 5.0, 10.0, 20.0], ids=lambda f: f"{f} Hz")
+def test_a_w_of_a_sine_is_wk_times_the_body_acceleration_gain(frequency):
+    """Steady state on z_r = A sin(2 pi f t): a_w = |Wk| |H_as| A / sqrt 2. Exactly so with the
+    digital Wk, |Wk| at the bilinear image (fs / pi) tan(pi f / fs), and the first-order-hold
+    road's gain sinc^2(f dt) (rtol 1e-6: measured <= 3e-7, the hold's images and rounding);
+    with the analog |Wk(f)| within the filter's 0.5 % (tests/test_comfort.py)."""
+    dt = 1e-3
+    periods = max(10, int(np.ceil(10 * frequency)))  # >= 10 s of whole periods after settling
+    result = simulate(
+        LAJQI2012,
+        SineInTime(SINE_AMPLITUDE, 2 * np.pi * frequency),
+        dt=dt,
+        duration=SINE_SETTLE + periods / frequency - dt,  # the samples after settle: whole periods
+        settle=SINE_SETTLE,
+        comfort=True,
+        keep_states=False,
+    )
+    gain = abs(frequency_response(LAJQI2012, [2 * np.pi * frequency], ["a_s"])[0, 0, 0])  # [1/s^2]
+    warped = np.tan(np.pi * frequency * dt) / (np.pi * dt)
+    a_w = result.metrics["rms_weighted_body_acc"][0]
+    exact = wk_magnitude(warped) * gain * np.sinc(frequency * dt) ** 2 * SINE_AMPLITUDE / np.sqrt(2)
+    assert a_w == pytest.approx(exact, rel=1e-6)
+    assert a_w == pytest.approx(wk_magnitude(frequency) * gain * SINE_AMPLITUDE / np.sqrt(2), rel=5e-3)
+    # a sampled sine peaks within (pi f dt)^2 / 2 of its amplitude
+    assert result.metrics["crest_factor"][0] == pytest.approx(np.sqrt(2), rel=(np.pi * frequency * dt) ** 2)
+
+
+# a road where the paper's vehicle keeps its tyre on the ground (DLC 0.09): every path integrates
+# the same linear model
+CONTACT_ROAD = ISO8608Road("B", length=1000.0, seed=11)
+PATH_RTOL = {
+    # the lift-off path in contact runs the same contact recurrence: rounding only
+    "exact, lift-off tyre": ({"tire": "liftoff"}, 1e-13),
+    # RK4 at omega h <= 0.2 on the same sampled road (qvm.solve.events.OMEGA_H_MAX): measured 7e-8
+    "events": ({"method": "events"}, 1e-6),
+    # the continuous road, whose kinks the 1 ms samples miss (the generated road is linear on a
+    # 5.5 mm grid, 0.5 ms at 40 km/h): up to (omega dt)^2 / 12 = 3e-3 at the band's top, 31 Hz;
+    # measured 2e-4, most of the energy lies far below
+    "rk4": ({"method": "rk4"}, 2e-3),
+}
+
+
+@pytest.fixture(scope="module")
+def contact_exact():
+    return simulate(LAJQI2012, CONTACT_ROAD, 40, duration=12.0, settle=4.0, comfort=True, keep_states=False)
+
+
+@pytest.mark.parametrize("path", list(PATH_RTOL), ids=list(PATH_RTOL))
+def test_every_path_gives_the_ride_metrics_of_the_exact_path_where_they_coincide(contact_exact, path):
+    changes, rtol = PATH_RTOL[path]
+    assert contact_exact.metrics["min_tire_force"][0] > 0  # in contact throughout
+    result = simulate(
+        LAJQI2012, CONTACT_ROAD, 40, duration=12.0, settle=4.0, comfort=True, keep_states=False, **changes
+    )
+    for name in RIDE_METRIC_NAMES:
+        np.testing.assert_allclose(result.metrics[name], contact_exact.metrics[name], rtol=rtol, err_msg=name)

@@ -29,8 +29,20 @@ DURATION = 1.5  # [s]
 RTOL = 1e-9  # of the largest value of a channel: rounding only
 # channels linear in (road, states); f_z and the contact function carry the static load
 LINEAR_CHANNELS = ("z_r", "z_u", "z_s", "v_u", "v_s", "a_u", "a_s", "f_tire", "travel")
-# metrics that are norms of linear channels, hence scale by |c|
-HOMOGENEOUS_METRICS = ("peak_body_acc", "rms_body_acc", "peak_tire_force", "max_travel")
+# metrics that are norms of linear channels (a_w: of the Wk-filtered a_s), hence scale by |c|
+HOMOGENEOUS_METRICS = (
+    "peak_body_acc",
+    "rms_body_acc",
+    "peak_tire_force",
+    "max_travel",
+    "rms_weighted_body_acc",
+    "vdv",
+    "mtvv",
+    "rms_tire_force",
+    "dlc",
+    "rms_travel",
+)
+SCALE_FREE_METRICS = ("crest_factor",)  # a ratio of two of them
 EXAMPLES = 30
 
 LOWER, UPPER = LAJQI2012.bounds.T
@@ -74,7 +86,8 @@ def profiles(draw):
 
 
 def _channels(params, road, speed, duration=DURATION, tire="linear"):
-    result = qvm.simulate(params, road, speed, dt=DT, duration=duration, tire=tire)
+    """Result (with the ride metrics, so the properties cover them too) and its channels."""
+    result = qvm.simulate(params, road, speed, dt=DT, duration=duration, tire=tire, comfort=True)
     return result, result.channels()
 
 
@@ -95,6 +108,8 @@ def test_scaling_the_road_scales_every_linear_output(p, speed, bumps, scale):
         _assert_close(scaled_ch[name], scale * base_ch[name], name)
     for name in HOMOGENEOUS_METRICS:
         assert scaled.metrics[name][0] == pytest.approx(abs(scale) * base.metrics[name][0], rel=RTOL), name
+    for name in SCALE_FREE_METRICS:
+        assert scaled.metrics[name][0] == pytest.approx(base.metrics[name][0], rel=RTOL), name
 
 
 @settings(max_examples=EXAMPLES, deadline=None)
@@ -152,8 +167,8 @@ def test_two_bumps_give_the_sum_of_their_responses(p, speed, first, gap, second)
 def test_a_batch_gives_each_parameter_set_what_it_gets_alone(batch, speed, bumps, tire, data):
     road = CosineBumps(bumps)
 
-    def run(params):
-        return qvm.simulate(params, road, speed, dt=DT, duration=1.0, tire=tire)
+    def run(params):  # the ride accumulators are per lane too
+        return qvm.simulate(params, road, speed, dt=DT, duration=1.0, tire=tire, comfort=True)
 
     together = run(batch)
     # a split anywhere (two Sobol chunks) and a few runs alone get bit for bit the same
@@ -178,9 +193,10 @@ def test_a_batch_gives_each_parameter_set_what_it_gets_alone(batch, speed, bumps
 @given(batch=st.lists(vehicles(), min_size=2, max_size=40).map(np.array), speed=speeds, bumps=bump_roads())
 def test_metrics_only_and_decimated_runs_agree_with_the_full_run(batch, speed, bumps):
     road = CosineBumps(bumps)
-    full = qvm.simulate(batch, road, speed, dt=DT, duration=1.0)
-    metrics_only = qvm.simulate(batch, road, speed, dt=DT, duration=1.0, keep_states=False)
-    decimated = qvm.simulate(batch, road, speed, dt=DT, duration=1.0, decimate=20)
+    kwargs = {"dt": DT, "duration": 1.0, "comfort": True}
+    full = qvm.simulate(batch, road, speed, **kwargs)
+    metrics_only = qvm.simulate(batch, road, speed, keep_states=False, **kwargs)
+    decimated = qvm.simulate(batch, road, speed, decimate=20, **kwargs)
     np.testing.assert_array_equal(decimated.states, full.states[:, ::20])
     for name in full.metrics:
         np.testing.assert_array_equal(metrics_only.metrics[name], full.metrics[name], err_msg=name)

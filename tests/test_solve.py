@@ -10,8 +10,10 @@ import pytest
 import scipy.integrate
 
 from qvm import outputs
+from qvm.columns import STATIONARY_METRIC_NAMES
+from qvm.comfort import weight_acceleration
 from qvm.parameters import LAJQI2012
-from qvm.road import SampledProfile, SineInTime, paper_road
+from qvm.road import ISO8608Road, SampledProfile, SineInTime, paper_road
 from qvm.solve import LANES, METHODS, discretize, simulate, time_grid
 
 DT = 1e-3  # the study's step [s]
@@ -371,6 +373,48 @@ def test_metrics_frame_has_parameters_and_integer_events(batch_run):
 
 
 # ---------------------------------------------------------------------------------------------
+# settling time of the stationary measures
+
+SETTLES = {  # settle [s]: samples of the 12 s run at t >= settle
+    "whole run": (0.0, 12001),
+    "on the grid": (2.0, 10001),
+    "between samples": (2.0004, 10000),  # t = 2.000 is dropped, 2.001 kept
+    "the last sample": (12.0, 1),
+}
+SETTLE_ROAD = ISO8608Road("C", length=500.0, seed=5)
+
+
+@pytest.fixture(scope="module")
+def unsettled(draws):
+    return simulate(draws[:5], SETTLE_ROAD, 72, dt=DT, duration=12.0, comfort=True)
+
+
+@pytest.mark.parametrize(("settle", "n_kept"), list(SETTLES.values()), ids=list(SETTLES))
+def test_settle_excludes_exactly_the_samples_before_it(settle, n_kept, draws, unsettled):
+    result = simulate(draws[:5], SETTLE_ROAD, 72, dt=DT, duration=12.0, comfort=True, settle=settle)
+    assert result.settle == settle
+    ch = result.channels()
+    kept = result.timepts >= settle
+    assert kept.sum() == n_kept
+    # numpy on the stored channels; in the loop a_s is one rounding away (x 1/m_s, not / m_s)
+    expected = {
+        "rms_body_acc": ch["a_s"],
+        "rms_weighted_body_acc": weight_acceleration(ch["a_s"], DT),  # weighted from t = 0
+        "rms_tire_force": ch["f_tire"],
+        "rms_travel": ch["travel"],
+    }
+    for name, signal in expected.items():
+        rms = np.sqrt(np.mean(signal[:, kept] ** 2, axis=1))
+        np.testing.assert_allclose(result.metrics[name], rms, rtol=1e-11, err_msg=name)
+    # the transients are the same loop's, untouched by the settling time
+    for name in result.metrics:
+        if name not in STATIONARY_METRIC_NAMES:
+            np.testing.assert_array_equal(result.metrics[name], unsettled.metrics[name], err_msg=name)
+    if settle > 0:
+        assert np.all(result.metrics["rms_body_acc"] != unsettled.metrics["rms_body_acc"])
+
+
+# ---------------------------------------------------------------------------------------------
 # discretisation and the time grid
 
 
@@ -419,6 +463,15 @@ BAD_CALLS = {
     "decimate bool": ({"decimate": True}, ValueError, "'decimate' must be a whole number"),
     "unknown road input": ({"road_input": "splined"}, ValueError, "'road_input' must be"),
     "negative parameter": ({"params": [1, 1, 1, -1, 1]}, ValueError, "m_s"),
+    "negative settle": ({"settle": -1.0}, ValueError, r"'settle' must be a time in \[0, duration\]"),
+    "nan settle": ({"settle": float("nan")}, ValueError, r"'settle' must be a time in \[0, duration\]"),
+    "settle past the end": ({"settle": 1.5}, ValueError, r"= \[0, 1\] s; got 1.5"),
+    "settle not a number": ({"settle": "4 s"}, ValueError, "'settle' must be a time"),
+    "comfort on a run shorter than the MTVV window": (
+        {"comfort": True, "duration": 0.5},
+        ValueError,
+        "comfort=True needs a run of at least the 1 s MTVV window; got duration = 0.5 s",
+    ),
 }
 
 

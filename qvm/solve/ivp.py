@@ -100,9 +100,10 @@ def simulate(
     comfort : bool
         Also compute the ride metrics (:data:`qvm.columns.RIDE_METRIC_UNITS`: ISO 2631-1 a_w,
         VDV, MTVV, crest factor; RMS tyre force, DLC, RMS travel) in the loop, from the
-        full-rate states of every method. Opt-in: they cost about a third more per step on the
-        exact path (docs/design.md, section 4). Needs dt < 5 ms (the Wk band limit) and a run of
-        at least the 1 s MTVV window.
+        full-rate states of every method. Opt-in: the Wk filter about doubles the cost per step
+        of the linear exact path (x 1.5 with the lift-off tyre; benchmarks/bench_solver.py,
+        section 6). Needs dt < 5 ms (the Wk band limit) and a run of at least the 1 s MTVV
+        window.
 
     Returns
     -------
@@ -132,6 +133,7 @@ def simulate(
         method=method,
         forces=None if laws.is_linear else laws,
         info=info,
+        settle=problem.settle,
     )
 
 

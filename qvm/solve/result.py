@@ -28,7 +28,8 @@ class SimulationResult:
     states : ndarray, shape (n_runs, n_out, 4) or None
         (z_u, z_s, v_u, v_s) at the output times; None for a metrics-only run.
     metrics : dict of str to ndarray, shape (n_runs,)
-        The metrics of :mod:`qvm.outputs`, always from the full-rate solution.
+        The metrics of :mod:`qvm.outputs`, always from the full-rate solution (the ride
+        metrics too when ``simulate`` was called with ``comfort=True``).
     dt : float
         Step of the full-rate grid. [s]
     speed_kmh : float or None
@@ -38,6 +39,8 @@ class SimulationResult:
         The force laws (None: the paper's linear model).
     info : dict
         Solver details, e.g. ``substeps`` of the events method.
+    settle : float
+        Start of the stationary measures among the metrics. [s]
     """
 
     params: np.ndarray
@@ -50,6 +53,7 @@ class SimulationResult:
     method: str
     forces: ForceModel | None = None
     info: dict = field(default_factory=dict)
+    settle: float = 0.0
 
     @property
     def n_runs(self) -> int:
