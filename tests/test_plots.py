@@ -170,11 +170,18 @@ def check_layout(fig):
         ]
         legend = ax.get_legend()
         if legend is not None:
+            # a legend sits wholly inside its axes, or wholly beside them (clear of every axes)
             box, frame = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
-            assert frame.x0 - TOL <= box.x0 and box.x1 <= frame.x1 + TOL, "legend outside its axes"
-            assert frame.y0 - TOL <= box.y0 and box.y1 <= frame.y1 + TOL, "legend outside its axes"
+            inside = frame.x0 - TOL <= box.x0 and box.x1 <= frame.x1 + TOL
+            inside &= frame.y0 - TOL <= box.y0 and box.y1 <= frame.y1 + TOL
+            assert inside or not _overlap(box, frame), "legend partly over its axes"
             boxes += [
-                (f"legend {t.get_text()!r}", "inside", ax, t.get_window_extent(renderer))
+                (
+                    f"legend {t.get_text()!r}",
+                    "inside" if inside else "outside",
+                    ax,
+                    t.get_window_extent(renderer),
+                )
                 for t in legend.get_texts()
             ]
     texts = [c for c in fig.get_children() if isinstance(c, Text) and _shown(c)]  # suptitle

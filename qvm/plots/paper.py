@@ -152,7 +152,13 @@ def tire_models_figure(tables, path, *, dpi=120, channels=("a_s", "f_z", "travel
 def oat_figure(series, channel, path, *, title, dpi=120):
     """One channel for each parameter at its lower, reference and upper value (Figs 12-14)."""
     fig, axes = layout.panels(
-        len(PARAMETER_NAMES), 1, panel=(7.8, 1.75), gap=(0, 0.35), margins=(1.0, 0.15, 0.9, 0.5), sharex=True
+        # the right margin holds each panel's legend, clear of the curves' peaks
+        len(PARAMETER_NAMES),
+        1,
+        panel=(7.0, 1.75),
+        gap=(0, 0.35),
+        margins=(1.0, 2.45, 0.9, 0.5),
+        sharex=True,
     )
     axes = axes[:, 0]
     for ax, name in zip(axes, PARAMETER_NAMES, strict=True):
@@ -175,7 +181,7 @@ def oat_figure(series, channel, path, *, title, dpi=120):
         ax.set_title(f"varying {PARAMETER_DESCRIPTIONS[name]} {name}", fontsize=10, loc="left", y=1.0)
         ax.yaxis.get_major_formatter().set_useOffset(False)
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize=8)
+        ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=7.5, frameon=False)
     axes[-1].set_xlabel("time t [s]")
     layout.suptitle(fig, f"{title}\n{layout.label(channel)}")
     return layout.save(fig, path, dpi)
