@@ -8,7 +8,7 @@
 ``qvm check CONFIG``
     Validates a study config and its vehicle file and prints the resolved config.
 ``qvm runs``
-    Lists, compares and verifies tracked workflow runs (:mod:`qvm.runs`).
+    Lists, compares and verifies tracked workflow runs and logs them to MLflow (:mod:`qvm.runs`).
 
 Errors go to stderr with the file (or flag), the key and the rule, and exit with status 2;
 warnings (an implausible vehicle parameter or road height, a run that leaves a measured road)
@@ -92,7 +92,7 @@ def _write_series(result, pattern, spec, road, speed):
     print(f"wrote {path}", file=sys.stderr)
 
 
-# --- qvm runs [compare A B | verify RUN]: the registry of runs (qvm.runs) ---------------------
+# --- qvm runs [compare A B | verify RUN | export-mlflow RUN]: the registry of runs (qvm.runs) ---------------------
 
 
 def _runs_list_command(args) -> int:
@@ -125,8 +125,15 @@ def _runs_verify_command(args) -> int:
     return 0 if result.ok else 1
 
 
+def _runs_export_mlflow_command(args) -> int:
+    from .runs import mlflow
+
+    print(mlflow.export_run(args.run, args.results, args.tracking_uri))
+    return 0
+
+
 def _add_runs_parser(subparsers) -> None:
-    """Register ``qvm runs`` (list), ``qvm runs compare A B`` and ``qvm runs verify RUN``."""
+    """Register ``qvm runs`` (list), ``qvm runs compare A B``, ``verify RUN`` and ``export-mlflow RUN``."""
 
     def results_option(parser, default):
         parser.add_argument(
@@ -153,6 +160,20 @@ def _add_runs_parser(subparsers) -> None:
     verify.add_argument("run", help="a study name (its current run), a run id or a unique prefix")
     results_option(verify, argparse.SUPPRESS)
     verify.set_defaults(func=_runs_verify_command)
+    export = sub.add_parser(
+        "export-mlflow",
+        help="log a finished run to MLflow from its manifest (e.g. after the tracking URI failed)",
+        description="Log a finished run as an MLflow run in the experiment named after its study: "
+        "params, metrics, tags and artifacts as the workflow logs them (qvm.runs.mlflow). A run "
+        "logged before is not logged twice; its report.html is added if snakemake --report wrote "
+        "it since. Needs the mlflow extra (pip install -e '.[mlflow]').",
+    )
+    export.add_argument("run", help="a study name (its current run), a run id or a unique prefix")
+    export.add_argument(
+        "--tracking-uri", default="", help="MLflow tracking URI (default: $MLFLOW_TRACKING_URI)"
+    )
+    results_option(export, argparse.SUPPRESS)
+    export.set_defaults(func=_runs_export_mlflow_command)
 
 
 def _check_command(args) -> int:
@@ -247,7 +268,7 @@ def build_parser() -> argparse.ArgumentParser:
     ride.add_ride_parser(sub, tires)
     ride.add_iri_parser(sub)
     _add_check_parser(sub)
-    _add_runs_parser(sub)  # qvm runs [compare A B | verify RUN]
+    _add_runs_parser(sub)  # qvm runs [compare A B | verify RUN | export-mlflow RUN]
     return parser
 
 

@@ -28,11 +28,24 @@
 # flag would go unrecorded; --summary/--detailed-summary list every output of the DAG but as
 # text from a second Snakemake process that builds the DAG again; --list-untracked answers
 # for the whole working directory, where `qvm runs verify` answers for a run's study folder.
+#
+# MLflow (qvm.runs.mlflow): with config key mlflow_tracking_uri or $MLFLOW_TRACKING_URI set,
+# every finished manifest is also logged as an MLflow run. The key is taken out of the config
+# here, before any handler runs: where runs are logged (a URI may hold credentials) is not a
+# setting of the study, so it stays out of the manifest's config and its hash. A URI that
+# MLflow would not take, or mlflow not installed, is refused now, before any job.
+import sys
 from collections import Counter
 
 import qvm.runs
+import qvm.runs.mlflow
 
 TRACKING = {}
+try:
+    MLFLOW_URI = qvm.runs.mlflow.tracking_uri(config.pop("mlflow_tracking_uri", ""))
+except qvm.runs.RunError as exc:
+    print(f"Config error: {exc}", file=sys.stderr)
+    sys.exit(2)
 
 
 def _job_name(job):
@@ -82,9 +95,12 @@ def tracking_finish(succeeded):
     manifest = TRACKING.pop("manifest", None)
     if manifest is None:
         return
-    qvm.runs.finish_run(
+    manifest = qvm.runs.finish_run(
         manifest,
         succeeded=succeeded,
         whole_study=any(job.rule.name == "all" for job in workflow.dag.targetjobs),
         jobs=[_job_record(job) for job in workflow.dag.jobs],
     )
+    # after the manifest is written: an MLflow failure is reported, not raised
+    if MLFLOW_URI:
+        qvm.runs.mlflow.log_run_or_report(manifest, MLFLOW_URI)
