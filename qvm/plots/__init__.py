@@ -1,5 +1,6 @@
-"""The figures of a study: the paper's Figs 5-14 (:mod:`.paper`) and the Sobol index charts
-(:mod:`.sobol`), on a shared layout (:mod:`.layout`) and fast collections (:mod:`.artists`).
+"""The figures of a study: the paper's Figs 5-14 (:mod:`.paper`), the Sobol index charts
+(:mod:`.sobol`) and the ride stage's figures (:mod:`.ride`), on a shared layout (:mod:`.layout`)
+and fast collections (:mod:`.artists`).
 
 Every function takes tables as read from the results layout and writes one PNG.
 """
@@ -10,6 +11,7 @@ matplotlib.use("Agg")  # before pyplot is imported by the modules below: figures
 
 from .layout import LABELS  # noqa: E402
 from .paper import oat_figure, speeds_figure, tire_models_figure, verification_figure  # noqa: E402
+from .ride import comfort_figure, ride_sobol_figure, road_psd_figure, transmissibility_figure  # noqa: E402
 from .sobol import (  # noqa: E402
     sobol_convergence_figure,
     sobol_indices_figure,
@@ -26,5 +28,9 @@ __all__ = [
     "sobol_s2_figure",
     "sobol_convergence_figure",
     "st_comparison_figure",
+    "road_psd_figure",
+    "transmissibility_figure",
+    "comfort_figure",
+    "ride_sobol_figure",
     "LABELS",
 ]
