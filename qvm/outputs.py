@@ -40,8 +40,8 @@ series); :func:`metrics` is the array version, used for the reference integrator
 check the solver. In the loop, Wk runs as the second-order sections of
 :func:`qvm.comfort.wk_sos` at the run's step, the recursion of ``scipy.signal.sosfilt``, and
 MTVV keeps the last round(1 s / dt) values of a_w^2 of every lane in a ring buffer with their
-running sum: 8 round(1 s / dt) bytes a run (8 kB at dt = 1 ms), whatever the run's length. The
-running sum is updated by adding the new value and subtracting the oldest, so its rounding
+running sum: 8 round(1 s / dt) bytes a lane (8 kB at dt = 1 ms), whatever the run's length; a
+thread holds one block of lanes at a time (256 kB for the exact method's 32). The running sum is updated by adding the new value and subtracting the oldest, so its rounding
 error stays below ~eps times the sum of a_w^2 over the run (as for the cumulative sums of
 :func:`qvm.comfort.mtvv`).
 
