@@ -25,9 +25,9 @@ import warnings
 import yaml
 
 from . import schemas
-from .columns import METRIC_UNITS
+from .columns import METRIC_UNITS, RIDE_METRIC_UNITS
 from .commands import ride, roads
-from .commands.common import RIDE_UNITS, check_speeds, default_speeds, format_table, warn
+from .commands.common import check_speeds, default_speeds, format_table, warn
 from .config import load_config, locate_vehicle
 from .parameters import LAJQI2012, VehicleFileError, load_vehicle
 from .road import ISO8608Road, RoadError, SineInTime
@@ -44,8 +44,8 @@ def _simulate_command(args) -> int:
             f"--out {args.out!r}: several speeds need a '{{speed}}' placeholder in the file name"
         )
     durations = [roads.run_duration(road, speed, args.duration, args.dt, "simulate") for speed in speeds]
-    # the ride measures need the full-rate channels: by default on the random road only, where
-    # they are the point and a run lasts long enough to settle
+    # the ride measures (computed in the solver loop, at about twice the cost per step): by
+    # default on the random road only, where they are the point and a run lasts long enough to settle
     ride_on = args.comfort or isinstance(road, ISO8608Road)
     if args.settle is not None and not ride_on:
         raise ValueError("--settle applies to the ride measures: add --comfort (on for iso8608 roads)")
@@ -63,14 +63,16 @@ def _simulate_command(args) -> int:
             dt=args.dt,
             duration=duration,
             method=args.method,
-            keep_states=args.out is not None or ride_on,
+            keep_states=args.out is not None,
             tire=args.tire,
+            comfort=ride_on,
+            settle=settle if ride_on else 0.0,
         )
         if args.out:
             _write_series(result, args.out, spec, road, speed)
         row = {"speed_kmh": speed, **{name: float(result.metrics[name][0]) for name in METRIC_UNITS}}
         if ride_on:
-            row |= {"settling_time": settle, **ride.ride_measures(result, settle)}
+            row |= {"settling_time": settle, **{n: float(result.metrics[n][0]) for n in RIDE_METRIC_UNITS}}
         rows.append(row)
     if args.json:
         print(json.dumps(rows))
@@ -79,7 +81,7 @@ def _simulate_command(args) -> int:
         print(format_table(rows, METRIC_UNITS))
         if ride_on:
             print(f"\nride measures after the first {settle:.4g} s (settling time)")
-            print(format_table(rows, RIDE_UNITS))
+            print(format_table(rows, RIDE_METRIC_UNITS))
     return 0
 
 
@@ -255,7 +257,7 @@ def _add_simulate_parser(subparsers, tires) -> None:
         "--json",
         action="store_true",
         help="print the metrics as JSON: a list with one object per speed, keys speed_kmh and every "
-        "metric; with the ride measures also settling_time [s] and " + ", ".join(RIDE_UNITS),
+        "metric; with the ride measures also settling_time [s] and " + ", ".join(RIDE_METRIC_UNITS),
     )
     sim.set_defaults(func=_simulate_command)
 

@@ -16,7 +16,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .columns import CHANNEL_UNITS, METRIC_UNITS
+from .columns import CHANNEL_UNITS, METRIC_UNITS, RIDE_METRIC_UNITS
 from .parameters import PARAMETER_UNITS
 
 __all__ = ["UNITS", "write_table", "TableWriter", "read_table", "read_units", "atomic_path"]
@@ -25,6 +25,7 @@ __all__ = ["UNITS", "write_table", "TableWriter", "read_table", "read_units", "a
 UNITS = {
     **CHANNEL_UNITS,
     **METRIC_UNITS,
+    **RIDE_METRIC_UNITS,
     **PARAMETER_UNITS,
     "speed_kmh": "km/h",
     "value": "",  # unit of the varied parameter, see `parameter`

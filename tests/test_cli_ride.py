@@ -10,8 +10,8 @@ import pytest
 import qvm.solve
 from qvm.cli import main
 from qvm.columns import METRIC_UNITS
+from qvm.columns import RIDE_METRIC_UNITS as RIDE_UNITS
 from qvm.comfort import comfort_label, comfort_metrics, rms
-from qvm.commands.common import RIDE_UNITS
 from qvm.iri import iri
 from qvm.model import GRAVITY
 from qvm.parameters import LAJQI2012
@@ -53,19 +53,24 @@ def test_simulate_iso8608_prints_every_metric_and_the_ride_measures(capsys):
     assert len(rows) == 1
     row = rows[0]
     assert list(row) == ["speed_kmh", *METRIC_UNITS, "settling_time", *RIDE_UNITS]
-    result = simulate(LAJQI2012, ISO8608Road("C", length=4000.0, seed=7), 72, duration=20.0)
+    road = ISO8608Road("C", length=4000.0, seed=7)
     settle = float(settling_time(LAJQI2012.parameters)[0])
     assert row["settling_time"] == settle
-    channels = result.channels()
-    # the same functions on the same full-rate channels, and JSON round-trips a double: equal
+    # the same computation as the command's (solver loop, same settle): JSON round-trips a double
+    result = simulate(LAJQI2012, road, 72, duration=20.0, comfort=True, settle=settle)
+    for name in [*METRIC_UNITS, *RIDE_UNITS]:
+        assert row[name] == float(result.metrics[name][0]), name
+    # and the post-hoc functions on the full-rate channels of the same run: the loop's a_s differs
+    # by a rounding, which the Wk recursion may amplify to ~1e-12 (rtol 1e-10 leaves room)
+    channels = simulate(LAJQI2012, road, 72, duration=20.0).channels()
     for name, value in comfort_metrics(channels["a_s"], result.dt, settle).items():
-        assert row[name] == float(value[0]), name
-    assert row["rms_tire_force"] == float(rms(channels["f_tire"], result.dt, settle)[0])
-    assert row["rms_travel"] == float(rms(channels["travel"], result.dt, settle)[0])
+        assert row[name] == pytest.approx(float(value[0]), rel=1e-10), name
+    assert row["rms_tire_force"] == pytest.approx(
+        float(rms(channels["f_tire"], result.dt, settle)[0]), rel=1e-10
+    )
+    assert row["rms_travel"] == pytest.approx(float(rms(channels["travel"], result.dt, settle)[0]), rel=1e-10)
     static = GRAVITY * (LAJQI2012.parameters.m_s + LAJQI2012.parameters.m_u)
     assert row["dlc"] == pytest.approx(row["rms_tire_force"] / static, rel=1e-12)  # one division
-    for name in METRIC_UNITS:
-        assert row[name] == float(result.metrics[name][0]), name
 
 
 def test_settle_option_sets_the_dropped_start(capsys):
@@ -74,8 +79,17 @@ def test_settle_option_sets_the_dropped_start(capsys):
     )
     result = simulate(LAJQI2012, ISO8608Road("C", length=4000.0, seed=7), 72, duration=20.0)
     expected = comfort_metrics(result.channels()["a_s"], result.dt, 8.0)
+    default = comfort_metrics(
+        result.channels()["a_s"], result.dt, float(settling_time(LAJQI2012.parameters)[0])
+    )
     assert rows[0]["settling_time"] == 8.0
-    assert rows[0]["vdv"] == float(expected["vdv"][0])
+    # a_w is a stationary measure: it starts at the settle given (VDV is a dose over the whole run)
+    assert rows[0]["rms_weighted_body_acc"] == pytest.approx(
+        float(expected["rms_weighted_body_acc"][0]), rel=1e-10
+    )
+    assert rows[0]["rms_weighted_body_acc"] != pytest.approx(
+        float(default["rms_weighted_body_acc"][0]), rel=1e-6
+    )
 
 
 def test_time_domain_agrees_with_the_spectral_route_within_its_sampling_error(capsys):

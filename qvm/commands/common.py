@@ -7,21 +7,11 @@ import sys
 
 from .. import schemas
 
-__all__ = ["SPEED_SCHEMA", "RIDE_UNITS", "default_speeds", "check_speeds", "warn", "format_table"]
+__all__ = ["SPEED_SCHEMA", "default_speeds", "check_speeds", "warn", "format_table"]
 
 # where the study config's schema keeps the bounds of one speed: one set of limits for the
 # workflow and the command line
 SPEED_SCHEMA = ("properties", "speeds_kmh", "items")
-# the ride measures of ISO 2631-1 and road holding (issue 12's names) and their units
-RIDE_UNITS = {
-    "rms_weighted_body_acc": "m/s^2",
-    "vdv": "m/s^1.75",
-    "mtvv": "m/s^2",
-    "crest_factor": "1",
-    "rms_tire_force": "N",
-    "dlc": "1",
-    "rms_travel": "m",
-}
 FIRST_COLUMN = 14  # width of a table's first column [characters]
 COLUMN = 22  # width of every other column [characters]
 

@@ -6,10 +6,10 @@
 ``qvm iri``
     The International Roughness Index of a profile CSV per segment (:func:`qvm.iri.iri`).
 
-The time-domain measures (:func:`ride_measures`) are those of :func:`qvm.comfort.comfort_metrics`
-on the full-rate body acceleration and the RMS tyre force, DLC and travel, all after a settling
-time (:func:`qvm.spectral.settling_time` unless given): the vehicle and the Wk filter start from
-rest, so the start is dropped from the stationary measures (docs/ride.md).
+The time-domain measures of ``qvm simulate`` come from the solver loop
+(``qvm.simulate(..., comfort=True, settle=...)``), after a settling time
+(:func:`settle_time`: :func:`qvm.spectral.settling_time` unless given): the vehicle and the Wk
+filter start from rest, so the start is dropped from the stationary measures (docs/ride.md).
 """
 
 from __future__ import annotations
@@ -17,18 +17,16 @@ from __future__ import annotations
 import json
 
 from .. import comfort
-from ..columns import METRIC_UNITS
-from ..model import static_tire_load
+from ..columns import METRIC_UNITS, RIDE_METRIC_UNITS
 from ..parameters import LAJQI2012, load_vehicle
 from ..spectral import STATIONARY_METRICS, settling_time, stationary_rms
 from . import roads
-from .common import RIDE_UNITS, check_speeds, default_speeds, format_table
+from .common import check_speeds, default_speeds, format_table
 
 __all__ = [
     "COMFORT_LABEL",
     "RIDE_TABLE_UNITS",
     "settle_time",
-    "ride_measures",
     "add_ride_measure_arguments",
     "add_ride_parser",
     "add_iri_parser",
@@ -37,7 +35,7 @@ __all__ = [
 COMFORT_LABEL = "comfort_label"  # key of the ISO 2631-1 Annex C reaction in qvm ride's output
 # the columns of qvm ride: the spectral metrics and their units, then the label (no unit)
 RIDE_TABLE_UNITS = {
-    **{name: {**METRIC_UNITS, **RIDE_UNITS}[name] for name in STATIONARY_METRICS},
+    **{name: {**METRIC_UNITS, **RIDE_METRIC_UNITS}[name] for name in STATIONARY_METRICS},
     COMFORT_LABEL: "",
 }
 IRI_UNITS = {"end": "m", "iri": "m/km"}  # the columns of qvm iri after its start [m]
@@ -66,22 +64,6 @@ def settle_time(spec, settle, durations) -> float:
                 "give a longer --duration or a shorter --settle"
             )
     return value
-
-
-def ride_measures(result, settle) -> dict[str, float]:
-    """The time-domain ride measures of a one-run result (keep_states) after ``settle``.
-
-    Returns
-    -------
-    dict of str to float
-        The keys of :data:`qvm.commands.common.RIDE_UNITS`, in their units.
-    """
-    channels = result.channels()
-    values = comfort.comfort_metrics(channels["a_s"], result.dt, settle)
-    values["rms_tire_force"] = comfort.rms(channels["f_tire"], result.dt, settle)
-    values["dlc"] = values["rms_tire_force"] / static_tire_load(result.params)
-    values["rms_travel"] = comfort.rms(channels["travel"], result.dt, settle)
-    return {name: float(values[name][0]) for name in RIDE_UNITS}
 
 
 def add_ride_measure_arguments(parser) -> None:
