@@ -18,6 +18,7 @@ from .columns import METRIC_NAMES
 from .parameters import PARAMETER_NAMES, load_vehicle
 from .resources import series_batch_runs, stored_points
 from .road import CosineBumps, SineInTime
+from .runs.progress import Progress
 from .sensitivity import (
     n_sobol_samples,
     oat_design,
@@ -196,6 +197,12 @@ def _chunk_metrics(ids, speed_kmh: float, tire: str, batches: dict) -> pd.DataFr
     return frame
 
 
+# runs per solver call of a chunk without stored series: about 0.5 s of the linear path for
+# 12 s at 1 ms (5 ns per run-step), seconds to minutes on the events path, so a progress line
+# can come between calls, and still thousands of runs for the solver's threads to share
+METRICS_BATCH_RUNS = 8192
+
+
 def run_sobol_chunk(
     vehicle_path,
     samples_path,
@@ -214,8 +221,10 @@ def run_sobol_chunk(
     Writes the chunk's metrics and, when ``decimate`` > 0, its decimated time series as one
     part of the partitioned dataset ``sobol/timeseries/speed_kmh=<v>/tire=<model>/``. With
     series the chunk is simulated and written a batch of :func:`qvm.resources.series_batch_runs`
-    runs at a time, so that the job's memory is bounded by that batch, not by ``chunk_size``.
-    (A run's result does not depend on the batch it is in.)
+    runs at a time, so that the job's memory is bounded by that batch, not by ``chunk_size``;
+    without, :data:`METRICS_BATCH_RUNS` at a time. (A run's result does not depend on the batch
+    it is in.) Progress (runs done, rate, time left) goes to stderr, the job's log, every
+    :data:`qvm.runs.progress.PROGRESS_INTERVAL_S` (:class:`qvm.runs.progress.Progress`).
     """
     from .solve import simulate  # numba: imported by the jobs that simulate only
 
@@ -223,13 +232,14 @@ def run_sobol_chunk(
     part = _chunk_of(samples_path, chunk, chunk_size)
     keep = decimate > 0
     road = CosineBumps.from_config(road_config)
-    batch = series_batch_runs(stored_points(simulation, decimate)) if keep else len(part)
+    batch = series_batch_runs(stored_points(simulation, decimate)) if keep else METRICS_BATCH_RUNS
     ids = part["sample"].to_numpy()
     params = part[list(PARAMETER_NAMES)].to_numpy()
     metrics = {}
     series = TableWriter(
         series_path, metadata={"speed_kmh": speed_label(speed_kmh), "tire": tire, "decimate": decimate}
     )
+    progress = Progress(len(part), f"sobol chunk {chunk:04d}, {speed_label(speed_kmh)} km/h, {tire} tyre")
     with series:
         for lo in range(0, len(part), batch):
             result = simulate(
@@ -250,10 +260,12 @@ def run_sobol_chunk(
                 series.write(
                     _series(result, float32=True, sample=np.repeat(ids[lo : lo + batch], result.timepts.size))
                 )
+            progress.advance(min(batch, len(part) - lo))
         if not keep:
             series.write({"sample": np.empty(0, np.int64)})
         # the metrics before the series, which is renamed in at the end
         write_table(_chunk_metrics(ids, speed_kmh, tire, metrics), metrics_path)
+    progress.finish()
 
 
 def gather_sobol_metrics(paths, out_path):

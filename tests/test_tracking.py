@@ -715,3 +715,68 @@ def test_killed_run_stays_running_and_shows_as_interrupted(tmp_path):
     assert row.status == "interrupted"
     with pytest.raises(runs.RunError, match="interrupted"):
         runs.verify_run("killed", workdir / "results")
+
+
+# --- progress of long batches (qvm.runs.progress), on a fake clock -----------------------------
+
+
+class _Clock:
+    """time.monotonic that moves by ``step`` seconds at every reading."""
+
+    def __init__(self, step):
+        self.now, self.step = 0.0, step
+
+    def monotonic(self):
+        self.now += self.step
+        return self.now - self.step
+
+
+def test_progress_reports_runs_rate_and_time_left_at_its_interval(monkeypatch, capsys):
+    from qvm.runs import progress
+
+    monkeypatch.setattr(progress, "time", _Clock(4.0))  # started at 0 s; advance at 4, 8, 12 and 16 s
+    bar = progress.Progress(400, "job", interval=10.0)
+    for _ in range(4):
+        bar.advance(100)
+    bar.finish()  # at 20 s
+    assert capsys.readouterr().err.splitlines() == [
+        "job: 300/400 runs (75 %), 25 runs/s, 4 s left",  # 12 s: the first reading 10 s after the start
+        "job: 400 runs done in 20 s (20 runs/s)",
+    ]
+
+
+def test_progress_prints_nothing_for_a_batch_shorter_than_its_interval(monkeypatch, capsys):
+    from qvm.runs import progress
+
+    monkeypatch.setattr(progress, "time", _Clock(1.0))
+    bar = progress.Progress(5, "job", interval=10.0)
+    for _ in range(5):
+        bar.advance(1)
+    bar.finish()
+    assert capsys.readouterr().err == ""
+
+
+def test_sobol_chunk_jobs_report_progress_in_their_log(tmp_path, monkeypatch, capsys):
+    from qvm import study
+    from qvm.runs import progress
+
+    vehicle = ROOT / "config" / "vehicles" / "lajqi2012.yaml"
+    study.make_sobol_samples(vehicle, {"n_base": 4, "second_order": False, "seed": 1}, tmp_path / "s.parquet")
+    monkeypatch.setattr(study, "METRICS_BATCH_RUNS", 10)  # 28 runs: batches of 10, 10 and 8
+    monkeypatch.setattr(progress, "time", _Clock(progress.PROGRESS_INTERVAL_S))  # a batch per interval
+    road = {"length": 27.78, "bumps": [{"start": 1.0, "length": 1.39, "height": 0.05}]}
+    simulation = {"dt": 0.001, "duration": 0.5}
+    args = (vehicle, tmp_path / "s.parquet", road, 40, "linear", simulation, 0, 100, 0)
+    study.run_sobol_chunk(*args, tmp_path / "m.parquet", tmp_path / "series.parquet")
+    lines = capsys.readouterr().err.splitlines()
+    assert [line.split(": ", 1)[1].split(" (")[0] for line in lines] == [
+        "10/28 runs",
+        "20/28 runs",
+        "28/28 runs",
+        "28 runs done in 40 s",
+    ]
+    assert lines[0].startswith("sobol chunk 0000, 40 km/h, linear tyre: ")
+    # the batches split the work, not the numbers: the same code per run, in one call or three
+    monkeypatch.setattr(study, "METRICS_BATCH_RUNS", 100)
+    study.run_sobol_chunk(*args, tmp_path / "whole.parquet", tmp_path / "series2.parquet")
+    pd.testing.assert_frame_equal(read_table(tmp_path / "m.parquet"), read_table(tmp_path / "whole.parquet"))
