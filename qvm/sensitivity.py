@@ -221,7 +221,8 @@ def _bootstrap(A, B, AB, BA, pairs, r):
     pair. Each of those estimators is a ratio of sample means of per-sample terms, and a
     resample's mean of a term is ``counts @ term / N``, where ``counts[i]`` is how often sample
     i was drawn. So the resamples of all indices are one matrix product of the counts (R x N)
-    with the terms (N x K). Measured on the Sobol' G function (N = 1024, five parameters, second
+    with the terms (N x K) (:func:`_resampled_moments`, which also takes many outputs at once).
+    Measured on the Sobol' G function (N = 1024, five parameters, second
     order, 500 resamples, seed 8608; one BLAS thread, best of 7 and of 3 calls on a shared two-core
     machine): :func:`sobol_indices` 7-8 ms, ``SALib.analyze.sobol.analyze`` 0.44-0.54 s, 64-71
     times faster.
@@ -239,28 +240,63 @@ def _bootstrap(A, B, AB, BA, pairs, r):
     r : ndarray of int, shape (N, R)
         Resample indices, one resample a column.
     """
-    N, D = AB.shape
+    BA = None if BA is None else BA[:, :, None]
+    var, numerators = _resampled_moments(A[:, None], B[:, None], AB[:, :, None], BA, pairs, r)
+    s1, st, s2 = _resampled_ratios(var, numerators, AB.shape[1], pairs)
+    return s1[:, :, 0], st[:, :, 0], s2[:, :, 0]
+
+
+def _resampled_moments(A, B, AB, BA, pairs, r):
+    """Variance and index numerators of every resample, for T outputs at once.
+
+    One matrix product of the draw counts with the per-sample terms of all outputs
+    (:func:`_bootstrap`); the resamples are the columns of ``r``, the same for every output.
+
+    Parameters
+    ----------
+    A, B : ndarray, shape (N, T)
+    AB : ndarray, shape (N, D, T)
+    BA : ndarray, shape (N, D, T), or None without S2
+    pairs : list of (j, k)
+    r : ndarray of int, shape (N, R)
+
+    Returns
+    -------
+    var : ndarray, shape (R, T)
+        Variance of the resampled A and B values, the estimators' denominator.
+    numerators : ndarray, shape (R, 2 D + len(pairs), T)
+        Resampled numerators of S1 (Saltelli 2010), ST (Jansen 1999) and S2 before its S1 terms
+        are subtracted, for each output; zero for an output whose drawn A and B values are all
+        equal (as SALib's estimators give).
+    """
+    N, D, T = AB.shape
     terms = [A, B, A * A, B * B]  # moments of the resampled outputs, for their variance
     terms += [B * (AB[:, j] - A) for j in range(D)]  # S1 numerators
     terms += [0.5 * (A - AB[:, j]) ** 2 for j in range(D)]  # ST numerators
     terms += [BA[:, j] * AB[:, k] - A * B for j, k in pairs]  # S2 numerators
-    F = np.column_stack(terms)
+    F = np.stack(terms, axis=1).reshape(N, len(terms) * T)
     R = r.shape[1]
-    drawn = np.zeros(N, dtype=bool)
-    drawn[r.ravel()] = True
-    spread = np.ptp(np.concatenate([A[drawn], B[drawn]]))
-    if spread <= np.finfo(float).eps:  # SALib: constant resampled outputs give zeros
-        return np.zeros((R, D)), np.zeros((R, D)), np.zeros((R, len(pairs)))
     means = np.empty((R, F.shape[1]))
     for lo in range(0, R, _BOOTSTRAP_BLOCK):
         rb = r[:, lo : lo + _BOOTSTRAP_BLOCK]
         offsets = N * np.arange(rb.shape[1])
         counts = np.bincount((rb + offsets).ravel(), minlength=N * rb.shape[1])
         means[lo : lo + rb.shape[1]] = counts.reshape(rb.shape[1], N) @ F / N
+    means = means.reshape(R, len(terms), T)
     mean_y = 0.5 * (means[:, 0] + means[:, 1])
     var = 0.5 * (means[:, 2] + means[:, 3]) - mean_y**2
+    drawn = np.zeros(N, dtype=bool)
+    drawn[r.ravel()] = True
+    spread = np.ptp(np.concatenate([A[drawn], B[drawn]]), axis=0)
+    varies = spread > np.finfo(float).eps  # SALib: constant resampled outputs give zeros
+    return var, np.where(varies, means[:, 4:], 0.0)
+
+
+def _resampled_ratios(var, numerators, D, pairs):
+    """S1, ST and S2 (R, D, T), (R, D, T), (R, pairs, T) from :func:`_resampled_moments`."""
     ok = var > np.finfo(float).eps  # SALib's estimators: zero where the variance vanishes
-    ratio = np.divide(means[:, 4:], var[:, None], out=np.zeros_like(means[:, 4:]), where=ok[:, None])
+    ratio = np.divide(numerators, var[:, None], out=np.zeros_like(numerators), where=ok[:, None])
     s1, st, s2 = ratio[:, :D], ratio[:, D : 2 * D], ratio[:, 2 * D :]
-    s2 = s2 - np.array([s1[:, j] + s1[:, k] for j, k in pairs]).reshape(len(pairs), R).T
+    if pairs:
+        s2 = s2 - np.stack([s1[:, j] + s1[:, k] for j, k in pairs], axis=1)
     return s1, st, s2

@@ -2,6 +2,7 @@
 and its bootstrap against SALib's estimators as the oracle."""
 
 import itertools
+import warnings
 
 import numpy as np
 import pytest
@@ -216,3 +217,72 @@ def test_s1_st_without_s2_equal_the_full_analysis():
 def test_output_size_must_fit_the_design(size):
     with pytest.raises(ValueError, match="multiple of 8"):
         sobol_indices(ISHIGAMI, np.arange(float(size)), second_order=True)
+
+
+# --- moment-independent indices (qvm.sensitivity_moment) -------------------------------------
+
+
+def test_delta_and_pawn_equal_salib_on_the_same_inputs():
+    from SALib.analyze import delta, pawn
+    from SALib.sample import latin
+
+    from qvm.sensitivity_moment import moment_free_indices
+
+    X = latin.sample(ISHIGAMI, 600, seed=2)
+    Y = Ishigami.evaluate(X)
+    ours = moment_free_indices(ISHIGAMI, X, Y, num_resamples=4, seed=11, slices=8)
+    with warnings.catch_warnings():  # SALib's notes on its binning, as moment_free_indices does
+        warnings.simplefilter("ignore")
+        d = delta.analyze(ISHIGAMI, X, Y, num_resamples=4, seed=11)
+    p = pawn.analyze(ISHIGAMI, X, Y, S=8)
+    # the same calls on the same inputs and seed: the same numbers
+    np.testing.assert_array_equal(ours["delta"], d["delta_raw"])
+    np.testing.assert_array_equal(ours["delta_conf"], d["delta_raw_conf"])
+    np.testing.assert_array_equal(ours["delta_balanced"], d["delta_balanced"])
+    np.testing.assert_array_equal(ours["S1_delta"], d["S1"])
+    np.testing.assert_array_equal(ours["pawn_median"], p["median"])
+    np.testing.assert_array_equal(ours["pawn_cv"], p["CV"])
+
+
+def test_delta_of_ishigami_equals_the_published_values():
+    # SALib's regression test (tests/test_regression.py: test_regression_delta): Latin hypercube,
+    # N = 10000, a = 7, b = 0.1: delta = 0.210, 0.358, 0.155 (atol 0.05, rtol 0.1 there, kept here)
+    from SALib.sample import latin
+
+    from qvm.sensitivity_moment import moment_free_indices
+
+    X = latin.sample(ISHIGAMI, 10000, seed=1)
+    frame = moment_free_indices(ISHIGAMI, X, Ishigami.evaluate(X), num_resamples=4, seed=4)
+    np.testing.assert_allclose(frame["delta"], [0.210, 0.358, 0.155], atol=5e-2, rtol=1e-1)
+
+
+def test_pawn_of_ishigami_equals_the_published_values():
+    # Pianosi and Wagener (2018), Ishigami with A = 2, B = 1, N = 500, S = 10: median KS 0.5, 0.16,
+    # 0.29 (SALib's tests/test_pawn.py). KS distances of 50-point slices scatter by about 0.03
+    # between Latin hypercubes (five seeds: 0.476-0.492, 0.112-0.154, 0.267-0.294); 0.06 covers it
+    from SALib.sample import latin
+
+    from qvm.sensitivity_moment import moment_free_indices
+
+    X = latin.sample(ISHIGAMI, 500, seed=1)
+    frame = moment_free_indices(ISHIGAMI, X, Ishigami.evaluate(X, A=2.0, B=1.0), num_resamples=2, slices=10)
+    np.testing.assert_allclose(frame["pawn_median"], [0.5, 0.16, 0.29], atol=0.06)
+
+
+def test_delta_of_a_nearly_constant_output_is_finite_and_bounded():
+    # a metric as the lift-off tyre's min_tire_force: 0 in 98.8 % of the runs, the rest set by
+    # x1 alone. Delta stays a distance between densities, in [0, 1] within its interval, and
+    # ranks x1 first; an output constant everywhere has no delta (NaN), not an error
+    from qvm.sensitivity_moment import moment_free_indices
+
+    X = sobol_design(ISHIGAMI, 512, second_order=False, seed=5)
+    rng = np.random.default_rng(3)
+    Y = np.where(rng.random(X.shape[0]) < 0.988, 0.0, 1.0 + X[:, 0] ** 2)
+    frame = moment_free_indices(ISHIGAMI, X, Y, num_resamples=4, seed=2)
+    assert np.isfinite(frame["delta"]).all()
+    assert (frame["delta"] - frame["delta_conf"] <= 1).all() and (
+        frame["delta"] + frame["delta_conf"] >= 0
+    ).all()
+    assert frame["pawn_median"].between(0, 1).all()
+    constant = moment_free_indices(ISHIGAMI, X, np.zeros(X.shape[0]), num_resamples=4, seed=2)
+    assert constant["delta"].isna().all() and (constant["note"] != "").all()
