@@ -137,6 +137,30 @@ properties:
         items: {enum: [peak_body_acc, rms_body_acc, peak_tire_force, min_tire_force, max_travel, contact_loss_s]}
         default: [peak_body_acc, rms_body_acc, peak_tire_force, min_tire_force, max_travel, contact_loss_s]
         description: Metrics whose Sobol indices are computed.
+      time_channels:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [z_r, z_u, z_s, v_u, v_s, a_u, a_s, f_tire, f_z, travel]}
+        default: [a_s, f_tire, travel]
+        description: >-
+          Stored channels whose time-resolved and aggregated Sobol indices are computed
+          (sobol/indices_time.parquet, sobol/indices_aggregated.parquet); none without stored
+          series (timeseries_rate_hz 0).
+      delta_resamples:
+        type: integer
+        minimum: 2
+        maximum: 10000
+        default: 50
+        description: >-
+          Bootstrap resamples of Borgonovo's delta (SALib.analyze.delta, one kernel density
+          estimate per bin and resample: its cost grows with this) [-].
+      pawn_slices:
+        type: integer
+        minimum: 2
+        maximum: 100
+        default: 10
+        description: Conditioning intervals of PAWN (SALib.analyze.pawn, its S) [-].
   figures:
     type: object
     additionalProperties: false
