@@ -36,6 +36,7 @@ __all__ = [
     "draw_speed_figures",
     "draw_oat_figures",
     "draw_sobol_figures",
+    "draw_time_index_figure",
 ]
 
 CI_FLAG = 0.05  # an index whose interval half-width exceeds this is flagged as not converged
@@ -262,9 +263,10 @@ def _liftoff_rows(sobol_metrics: pd.DataFrame) -> list[dict]:
     return rows
 
 
-def _rankings(indices: pd.DataFrame, flagged: dict) -> list[dict]:
+def _rankings(indices: pd.DataFrame, flagged: dict, moment_free: pd.DataFrame | None = None) -> list[dict]:
     """Per metric, the parameters of each (tyre, speed) by descending ST; a degenerate case gets
-    its reason instead, an undefined one (ST all NaN) neither."""
+    its reason instead and, with ``moment_free`` (``sobol/indices_moment_free.parquet``), its
+    parameters by descending delta (``by_delta``); an undefined one (ST all NaN) neither."""
     out = []
     for metric, group in indices.groupby("metric", sort=False):
         cases = []
@@ -273,7 +275,25 @@ def _rankings(indices: pd.DataFrame, flagged: dict) -> list[dict]:
                 reason = flagged.get((tire, metric, speed), "")
                 ranked = not reason and not g["ST"].isna().all()
                 order = g.sort_values("ST", ascending=False).to_dict("records") if ranked else []
-                cases.append({"tire": tire, "speed_kmh": speed, "order": order, "degenerate": reason})
+                by_delta = []
+                if reason and moment_free is not None:
+                    d = moment_free[
+                        (moment_free["tire"] == tire)
+                        & (moment_free["speed_kmh"] == speed)
+                        & (moment_free["metric"] == metric)
+                    ]
+                    by_delta = (
+                        d.dropna(subset=["delta"]).sort_values("delta", ascending=False).to_dict("records")
+                    )
+                cases.append(
+                    {
+                        "tire": tire,
+                        "speed_kmh": speed,
+                        "order": order,
+                        "degenerate": reason,
+                        "by_delta": by_delta,
+                    }
+                )
         out.append({"name": metric, "unit": METRIC_UNITS[metric], "cases": cases})
     return out
 
@@ -328,13 +348,15 @@ def write_summary(
     out_path,
     sobol_metrics_path=None,
     convergence_path=None,
+    moment_free_path=None,
 ):
     """A short human-readable summary of the study (Markdown, ``templates/summary.md.j2``).
 
     The reference vehicle and its modes; the speeds stage per tyre model with ratios to the
     slowest speed; the tyre models side by side; how often the tyre leaves the road across the
     Sobol design; the metrics that are degenerate over it (:func:`degenerate_metrics`, not
-    ranked); the parameter ranking by ST and how it changes between tyre models; and the
+    ranked by ST; with ``moment_free_path``, by Borgonovo's delta instead); the parameter ranking
+    by ST and how it changes between tyre models; and the
     convergence diagnostics, with the indices whose interval is wider than :data:`CI_FLAG` and the
     N that would narrow them (:func:`decision_grade_n`).
     """
@@ -349,7 +371,8 @@ def write_summary(
     if sobol_metrics is not None:
         degenerate = degenerate_metrics(sobol_metrics, list(dict.fromkeys(indices["metric"])))
     flagged = _flagged(degenerate)
-    rankings = _rankings(indices, flagged)
+    moment_free = read_table(moment_free_path) if moment_free_path is not None else None
+    rankings = _rankings(indices, flagged, moment_free)
     convergence = read_table(convergence_path) if convergence_path is not None else None
     wide = indices[
         (_reasons(indices, flagged) == "") & ((indices["S1_conf"] > CI_FLAG) | (indices["ST_conf"] > CI_FLAG))
@@ -503,3 +526,14 @@ def draw_sobol_figures(
     plots.sobol_indices_figure(indices, out["indices"], **style)
     plots.sobol_s2_figure(rows(s2_path), out["s2"], **style)
     plots.sobol_convergence_figure(rows(convergence_path), out["convergence"], **style)
+
+
+def draw_time_index_figure(time_path, variance_path, road: dict, tire, out, dpi=120, title="Sobol indices"):
+    """S1(t) stacked under V(t) for every channel and speed of one tyre model, the bumps of the
+    study's ``road`` config marked (:func:`qvm.plots.time_indices.time_indices_figure`)."""
+    from .plots.time_indices import time_indices_figure
+
+    rows = [("tire", "==", tire)]
+    bumps = [(b["start"], b["start"] + b["length"]) for b in road["bumps"]]
+    indices, variance = read_table(time_path, filters=rows), read_table(variance_path, filters=rows)
+    time_indices_figure(indices, variance, bumps, out, title=f"{title}, {tire} tyre", dpi=dpi)

@@ -118,6 +118,17 @@ def all_outputs():
         expand(f"{R}/figures/sobol_s2_{{tire}}.png", tire=TIRES),
         expand(f"{R}/figures/sobol_convergence_{{tire}}.png", tire=TIRES),
         f"{R}/sobol/convergence.parquet",
+        f"{R}/sobol/indices_moment_free.parquet",
+        # time-resolved indices need stored series: none with sobol.timeseries_rate_hz 0
+        (
+            [
+                f"{R}/sobol/indices_time.parquet",
+                f"{R}/sobol/indices_aggregated.parquet",
+                expand(f"{R}/figures/sobol_time_{{tire}}.png", tire=TIRES),
+            ]
+            if qvm.config.decimation(config)
+            else []
+        ),
         f"{R}/summary.md",
         f"{R}/tables/indices.html",
     ]

@@ -138,6 +138,7 @@ rule summary:
         indices=f"{R}/sobol/indices.parquet",
         sobol_metrics=f"{R}/sobol/metrics.parquet",
         convergence=f"{R}/sobol/convergence.parquet",
+        moment_free=f"{R}/sobol/indices_moment_free.parquet",
     output:
         summary=report(
             f"{R}/summary.md", caption="../report/summary.rst", category="0 Summary"
@@ -148,3 +149,25 @@ rule summary:
         "../envs/qvm.yaml"
     script:
         f"{SCRIPTS}/summary.py"
+
+
+rule sobol_time_figures:
+    input:
+        time=f"{R}/sobol/indices_time.parquet",
+        variance=f"{R}/sobol/variance_time.parquet",
+    output:
+        figure=report(
+            f"{R}/figures/sobol_time_{{tire}}.png",
+            caption="../report/sobol_time_indices.rst",
+            category="4 Sobol",
+        ),
+    log:
+        f"{LOGS}/sobol_time_figures_{{tire}}.log",
+    conda:
+        "../envs/qvm.yaml"
+    params:
+        dpi=DPI,
+        road=config["road"],
+        title=f"{STUDY}: first-order Sobol indices over time, N = {config['sobol']['n_base']}",
+    script:
+        f"{SCRIPTS}/sobol_time_figures.py"

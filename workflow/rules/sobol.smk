@@ -85,3 +85,55 @@ rule sobol_indices:
         tires=TIRES,
     script:
         f"{SCRIPTS}/sobol_indices.py"
+
+
+rule sobol_series_indices:
+    input:
+        series=expand(
+            f"{R}/sobol/timeseries/speed_kmh={{speed}}/tire={{tire}}/part-{{chunk}}.parquet",
+            speed=SPEEDS,
+            tire=TIRES,
+            chunk=CHUNKS,
+        ),
+    output:
+        time=f"{R}/sobol/indices_time.parquet",
+        aggregated=f"{R}/sobol/indices_aggregated.parquet",
+        variance=f"{R}/sobol/variance_time.parquet",
+    log:
+        f"{LOGS}/sobol_series_indices.log",
+    benchmark:
+        f"{BENCH}/sobol_series_indices.tsv"
+    priority: 10
+    conda:
+        "../envs/qvm.yaml"
+    params:
+        vehicle=config["vehicle"],
+        vehicle_data=vehicle_part("ranges"),
+        sobol=config["sobol"],
+        speeds=[float(speed) for speed in SPEEDS],
+        tires=TIRES,
+    script:
+        f"{SCRIPTS}/sobol_series_indices.py"
+
+
+rule sobol_moment_free:
+    input:
+        samples=f"{R}/sobol/samples.parquet",
+        metrics=f"{R}/sobol/metrics.parquet",
+    output:
+        indices=f"{R}/sobol/indices_moment_free.parquet",
+    log:
+        f"{LOGS}/sobol_moment_free.log",
+    benchmark:
+        f"{BENCH}/sobol_moment_free.tsv"
+    priority: 10
+    conda:
+        "../envs/qvm.yaml"
+    params:
+        vehicle=config["vehicle"],
+        vehicle_data=vehicle_part("ranges"),
+        sobol=config["sobol"],
+        speeds=[float(speed) for speed in SPEEDS],
+        tires=TIRES,
+    script:
+        f"{SCRIPTS}/sobol_moment_free.py"

@@ -1,0 +1,106 @@
+"""Time-resolved and aggregated Sobol indices (qvm.sensitivity_time) on a model with known
+time-dependent indices, against qvm.sensitivity.sobol_indices per time column, and the stage that
+reads the stored series block by block (qvm.sensitivity_stages)."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from qvm import sensitivity_stages
+from qvm.sensitivity import sobol_design, sobol_indices
+from qvm.sensitivity_time import SeriesIndices, series_sobol_indices
+from qvm.store import write_table
+
+PROBLEM = {"num_vars": 3, "names": ["x1", "x2", "x3"], "bounds": [[0, 1], [0, 2], [-1, 1]]}
+VARIANCES = np.array([1, 4, 4]) / 12  # of uniform inputs: (b - a)^2 / 12
+N = 1024
+R = 200
+
+
+def weights(t):
+    """w_i(t) of Y(t) = sum_i w_i(t) X_i, shape (T, 3); zero for the first five times (at rest)."""
+    w = np.stack([np.sin(2 * np.pi * t) ** 2, np.ones_like(t), np.exp(-3 * t)], axis=1)
+    w[:5] = 0.0
+    return w
+
+
+@pytest.fixture(scope="module")
+def linear_model():
+    """Y(t) = sum_i w_i(t) X_i with independent uniform X_i. Then S1_i(t) = ST_i(t) =
+    w_i(t)^2 Var X_i / sum_j w_j(t)^2 Var X_j, and the aggregate over the window is
+    sum_t w_i(t)^2 Var X_i / sum_t sum_j w_j(t)^2 Var X_j."""
+    t = np.linspace(0, 1, 150)
+    X = sobol_design(PROBLEM, N, second_order=True, seed=3)
+    w = weights(t)
+    partial = w**2 * VARIANCES
+    return {
+        "t": t,
+        "Y": X @ w.T,
+        "truth": partial[5:] / partial[5:].sum(axis=1, keepdims=True),
+        "aggregate": partial.sum(axis=0) / partial.sum(),
+    }
+
+
+def test_per_time_indices_equal_the_known_ones(linear_model):
+    per_time, _ = series_sobol_indices(PROBLEM, linear_model["Y"], num_resamples=R, seed=5)
+    truth = linear_model["truth"]
+    # each estimate within 1.5 of its 95 % half-widths (about 3 sigma) or 1e-3 (the
+    # estimators are nearly exact on an additive model: for ST the error is O(1e-7), for S1 O(1e-4))
+    for key in ("S1", "ST"):
+        error = np.abs(per_time[key][5:] - truth)
+        assert np.all(error <= np.maximum(1.5 * per_time[f"{key}_conf"][5:], 1e-3)), key
+    assert np.isnan(per_time["S1"][:5]).all() and np.isnan(per_time["ST_conf"][:5]).all()
+
+
+def test_aggregate_equals_the_hand_derived_value(linear_model):
+    _, aggregated = series_sobol_indices(PROBLEM, linear_model["Y"], num_resamples=R, seed=5)
+    for key in ("S1", "ST"):
+        error = np.abs(aggregated[key].to_numpy() - linear_model["aggregate"])
+        assert np.all(error <= aggregated[f"{key}_conf"].to_numpy()), (key, error)
+
+
+@pytest.mark.parametrize("k", [5, 40, 149], ids=lambda k: f"t{k}")
+def test_each_time_equals_sobol_indices_on_its_column(linear_model, k):
+    # the same estimator, the same resamples (same seed); the sums run in another order
+    # (vectorised over columns), so equal to 1e-12, far above that rounding's ~N eps = 2e-13
+    per_time, _ = series_sobol_indices(PROBLEM, linear_model["Y"], num_resamples=R, seed=5)
+    column, _ = sobol_indices(PROBLEM, linear_model["Y"][:, k], num_resamples=R, seed=5)
+    for key in ("S1", "S1_conf", "ST", "ST_conf"):
+        np.testing.assert_allclose(per_time[key][k], column[key], rtol=0, atol=1e-12)
+
+
+def test_blocks_give_what_the_whole_series_gives(linear_model):
+    Y = linear_model["Y"]
+    whole, aggregated = series_sobol_indices(PROBLEM, Y, num_resamples=R, seed=5)
+    indices = SeriesIndices(PROBLEM, Y.shape[0], num_resamples=R, seed=5)
+    parts = [indices.add(Y[:, lo : lo + 37]) for lo in range(0, Y.shape[1], 37)]
+    for key in whole:
+        np.testing.assert_allclose(np.concatenate([p[key] for p in parts]), whole[key], rtol=1e-12)
+    pd.testing.assert_frame_equal(indices.aggregated(), aggregated, rtol=1e-12)
+
+
+def test_aggregate_of_a_constant_output_is_nan():
+    indices = SeriesIndices(PROBLEM, 8 * 8, num_resamples=10, seed=5)
+    indices.add(np.zeros((64, 3)))
+    assert indices.aggregated()[["S1", "ST", "S1_conf"]].isna().all().all()
+
+
+def test_stage_reads_the_series_by_blocks(tmp_path, linear_model):
+    # the stored layout: long rows (sample, t, channel), parts split by sample, float32
+    Y = linear_model["Y"].astype(np.float32)
+    t = linear_model["t"]
+    n = Y.shape[0]
+    folder = tmp_path / "speed_kmh=20" / "tire=linear"
+    half = n // 2
+    paths = []
+    for k, rows in enumerate((slice(0, half), slice(half, n))):
+        ids = np.arange(n)[rows]
+        frame = {"sample": np.repeat(ids, t.size), "t": np.tile(t, ids.size), "a_s": Y[rows].reshape(-1)}
+        paths.append(write_table(frame, folder / f"part-{k:04d}.parquet"))
+    grid = sensitivity_stages._time_grid(sensitivity_stages.ds.dataset([str(p) for p in paths]))
+    np.testing.assert_array_equal(grid, t)
+    dataset = sensitivity_stages.ds.dataset([str(p) for p in paths])
+    block = sensitivity_stages.read_series_block(dataset, "a_s", n, grid, 10, 50)
+    np.testing.assert_array_equal(block, Y[:, 10:50])
+    with pytest.raises(ValueError, match="expected"):
+        sensitivity_stages.read_series_block(dataset, "a_s", n + 8, grid, 0, 5)
