@@ -31,7 +31,9 @@ Modules: :mod:`~qvm.runs.manifest` (:func:`start_run`, :func:`finish_run`),
 (:func:`build_registry`, ``qvm runs``: every manifest under ``results/`` as a table, written to
 ``results/runs.parquet``), :mod:`~qvm.runs.compare` (:func:`compare_runs`, ``qvm runs compare``)
 and :mod:`~qvm.runs.verify` (:func:`verify_run`, ``qvm runs verify``: a run's files against
-its manifest); :mod:`~qvm.runs.common` holds what they share.
+its manifest); :mod:`~qvm.runs.common` holds what they share. :mod:`~qvm.runs.mlflow` logs a
+finished run to MLflow (config key ``mlflow_tracking_uri``, ``qvm runs export-mlflow``) and
+:mod:`~qvm.runs.progress` reports the progress of long batches of runs in their logs.
 
 Units: metrics are in SI units as in :mod:`qvm.outputs` (accelerations [m/s^2], forces [N],
 travel [m], times [s]); wall and CPU times [s]; memory [MiB]; speeds [km/h].
