@@ -31,6 +31,19 @@ properties:
       (refused otherwise, naming both: the usual cause is a --config vehicle=... without
       study=...); a permission of one run, not a setting of the study, so it is left out of the
       resolved config and its hash.
+  mlflow_tracking_uri:
+    type: string
+    default: ""
+    # the schemes MLflow 3's tracking store registry accepts (mlflow.tracking._tracking_service.utils),
+    # less the bare path (write file:) and the Unity Catalog ones, which its client refuses
+    pattern: "^$|^(file:|sqlite:|https?://|databricks($|://)|(postgresql|mysql|mssql)(\\+[A-Za-z0-9_]+)?://)"
+    description: >-
+      MLflow tracking URI: every workflow run that writes a manifest also logs an MLflow run in the
+      experiment named after the study (qvm.runs.mlflow). Empty: the environment variable
+      MLFLOW_TRACKING_URI if set, else off. A scheme MLflow accepts: file:, sqlite:, http://,
+      https://, databricks, postgresql://, mysql://, mssql:// (a driver as in postgresql+psycopg2://).
+      A setting of where runs are logged, not of the study, so it is left out of the manifest's
+      config and its hash; needs the mlflow extra (pip install -e '.[mlflow]').
   road:
     type: object
     additionalProperties: false
