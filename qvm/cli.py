@@ -50,8 +50,10 @@ def _simulate_command(args) -> int:
     if args.settle is not None and not ride_on:
         raise ValueError("--settle applies to the ride measures: add --comfort (on for iso8608 roads)")
     settle = ride.settle_time(spec, args.settle, durations) if ride_on else None
+    from .runs.progress import Progress
     from .solve import simulate  # numba only for the command that simulates
 
+    progress = Progress(len(speeds), "qvm simulate")  # a line every 10 s when many speeds take long
     rows = []
     for speed, duration in zip(speeds, durations, strict=True):
         if args.duration == roads.END:
@@ -74,6 +76,8 @@ def _simulate_command(args) -> int:
         if ride_on:
             row |= {"settling_time": settle, **{n: float(result.metrics[n][0]) for n in RIDE_METRIC_UNITS}}
         rows.append(row)
+        progress.advance(1)
+    progress.finish()
     if args.json:
         print(json.dumps(rows))
     else:

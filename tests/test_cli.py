@@ -346,3 +346,20 @@ def test_check_and_json_from_an_installed_wheel(repo_root, tmp_path):
     assert simulated.returncode == 0, simulated.stderr
     assert list(json.loads(simulated.stdout)[0]) == ["speed_kmh", *METRIC_UNITS]
     assert list(empty.iterdir()) == [empty / "bad.yaml"]
+
+
+def test_simulate_reports_progress_over_many_speeds(monkeypatch, capsys):
+    # a fake clock that moves 11 s on every reading: each speed is a progress line's worth of time
+    clock = iter(range(0, 10_000, 11))
+    monkeypatch.setattr("qvm.runs.progress.time.monotonic", lambda: float(next(clock)))
+    assert main(["simulate", "--speed", "10", "20", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert len(json.loads(captured.out)) == 2  # stdout stays the JSON alone
+    lines = [line for line in captured.err.splitlines() if line.startswith("qvm simulate: ")]
+    assert lines[0].startswith("qvm simulate: 1/2 runs (50 %)")
+    assert lines[-1].startswith("qvm simulate: 2 runs done in ")
+
+
+def test_simulate_prints_no_progress_for_a_short_batch(capsys):
+    assert main(["simulate", "--speed", "10", "20", "--json"]) == 0
+    assert "runs (" not in capsys.readouterr().err
