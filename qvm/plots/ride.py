@@ -26,6 +26,8 @@ CLASS_HALF_WIDTH = 2.0
 CLASS_COLOURS = plt.cm.viridis(np.linspace(0, 0.85, len(ISO8608_CLASSES)))
 # a comfort band's shade, least to most severe, and how far up the axes the band labels sit
 COMFORT_SHADES = plt.cm.RdYlGn_r(np.linspace(0.1, 0.9, len(COMFORT_BANDS)))
+# a round tick closer than this (in ln) to a comfort band limit is left out: 0.3 next to 0.315
+TICK_CLEARANCE = 0.15
 # the ride metrics' axis labels
 RIDE_LABELS = {
     "rms_body_acc": "RMS a_s [m/s²]",
@@ -144,7 +146,7 @@ def comfort_figure(reference, time_domain, *, path, title, dpi=120):
     time_domain : DataFrame or None
         ``road``, ``speed_kmh``, ``tire``, ``rms_weighted_body_acc`` (``ride/time_domain.parquet``).
     """
-    fig, axes = layout.panels(1, 1, panel=(6.0, 4.2), margins=(0.85, 1.85, 0.6, 0.6))
+    fig, axes = layout.panels(1, 1, panel=(6.0, 4.2), margins=(0.85, 1.85, 0.6, 1.1))
     ax = axes[0, 0]
     values = [reference["rms_weighted_body_acc"].to_numpy()]
     if time_domain is not None:
@@ -184,9 +186,13 @@ def comfort_figure(reference, time_domain, *, path, title, dpi=120):
             )
     ax.set_yscale("log")
     ax.set_ylim(low, high)
-    # ticks at the band limits and the decades between them, as plain numbers
-    ticks = sorted({limit for limit, _ in COMFORT_BANDS[1:]} | {10.0**k for k in range(-3, 3)})
-    ax.yaxis.set_major_locator(FixedLocator([t for t in ticks if low <= t <= high]))
+    # ticks at the band limits, and at 1, 3, 5 x 10^k away from them, as plain numbers
+    limits_drawn = [limit for limit, _ in COMFORT_BANDS[1:]]
+    round_ticks = [f * 10.0**k for k in range(-2, 2) for f in (1, 3, 5)]
+    ticks = limits_drawn + [
+        t for t in round_ticks if min(abs(np.log(t / b)) for b in limits_drawn) > TICK_CLEARANCE
+    ]
+    ax.yaxis.set_major_locator(FixedLocator([t for t in sorted(ticks) if low <= t <= high]))
     ax.yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
     ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel("speed [km/h]")
@@ -199,7 +205,7 @@ def comfort_figure(reference, time_domain, *, path, title, dpi=120):
         for tire, (marker, fill) in markers.items():
             handles.append(Line2D([], [], ls="none", marker=marker, fillstyle=fill, color="0.3"))
             labels.append(f"time domain, {tire} tyre")
-    ax.legend(handles, labels, fontsize=7.5, loc="upper left")
+    layout.bottom_legend(fig, handles, labels, fontsize=7.5, ncols=4, frameon=False)
     layout.suptitle(fig, title, fontsize=10)
     return layout.save(fig, path, dpi)
 
