@@ -12,6 +12,7 @@ include: "workflow/rules/speeds.smk"
 include: "workflow/rules/oat.smk"
 include: "workflow/rules/sobol.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/ride.smk"
 include: "workflow/rules/tracking.smk"
 
 
@@ -19,6 +20,7 @@ rule all:
     default_target: True
     input:
         all_outputs(),
+        RIDE_OUTPUTS,
 
 
 onstart:

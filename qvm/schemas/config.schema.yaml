@@ -181,3 +181,83 @@ properties:
     description: The PNG figures.
     properties:
       dpi: {type: integer, minimum: 50, maximum: 600, default: 120, description: "Resolution of the PNG figures [dots per inch]"}
+  ride:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >-
+      The ride stage (qvm.ride_study, docs/ride.md): the vehicle on ISO 8608 random roads, its
+      stationary ride measures by the spectral route (reference, one at a time, Sobol) and the
+      reference vehicle in the time domain. Checked in qvm.ride_study.check_ride besides this
+      schema: n_base a power of two, band edges increasing, the road long enough for the fastest
+      speed, the settling time leaving an MTVV window, simulation.dt below the Wk limit.
+    properties:
+      classes:
+        type: array
+        uniqueItems: true
+        items: {enum: [A, B, C, D, E, F, G, H]}
+        default: []
+        description: >-
+          ISO 8608 road classes, each its geometric-mean G_d(n0) (A = 16e-6 m^3, x4 a class);
+          empty (the default): no ride stage.
+      speeds_kmh:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, exclusiveMinimum: 0, maximum: 300, description: "Vehicle speed [km/h]"}
+        default: [20, 40, 60, 72, 90]
+        description: Speeds of the ride stage [km/h].
+      band:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number, exclusiveMinimum: 0, maximum: 100, description: "Spatial frequency [cycles/m]"}
+        default: [0.011, 2.83]
+        description: Spatial band (n_lo, n_hi) of the road spectrum, increasing [cycles/m].
+      waviness:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 5
+        default: 2.0
+        description: Waviness w of G_d(n) = G_d(n0) (n/n0)^-w [-].
+      n_base:
+        type: integer
+        minimum: 2
+        maximum: 1048576
+        default: 1024
+        description: >-
+          Base samples N of the ride Sobol design, a power of two [-]; N (D + 2) parameter sets
+          (first and total order), one batched spectral evaluation per class and speed.
+      metrics:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [rms_body_acc, rms_weighted_body_acc, rms_tire_force, dlc, rms_travel]}
+        default: [rms_weighted_body_acc, dlc, rms_travel]
+        description: Stationary metrics whose one-at-a-time swings and Sobol indices are computed.
+      time_domain:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >-
+          The reference vehicle simulated on one generated road per class (the same seed for
+          every class), next to the linear spectral values.
+        properties:
+          duration: {type: number, exclusiveMinimum: 0, maximum: 3600, default: 200.0, description: "Simulated time of each run [s], a whole number of simulation.dt"}
+          road_length: {type: number, exclusiveMinimum: 0, maximum: 1000000, default: 5000.0, description: "Length of the generated road [m], at least the fastest speed times duration"}
+          seed: {type: integer, minimum: 0, maximum: 4294967295, default: 7, description: "Seed of the road's random phases [-]"}
+          settle:
+            type: [number, "null"]
+            minimum: 0
+            maximum: 3600
+            default: null
+            description: >-
+              Time dropped at the start of the stationary measures [s]; null: the vehicle's
+              settling time (qvm.spectral.settling_time, 3.9 s for the paper's vehicle).
+          tire_models:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {enum: [linear, liftoff]}
+            default: [linear, liftoff]
+            description: Tyre models of the time-domain runs (linear checks the spectral route, liftoff the tyre that only pushes).

@@ -1,0 +1,18 @@
+# The paper's vehicle on ISO 8608 random roads: classes A-D at 20-90 km/h, the ride stage
+# (qvm.ride_study; docs/ride.md) next to the paper's bump study, which runs as in
+# config/config.yaml (read first) so that ride/summary.md can set the two rankings side by side.
+#   snakemake -j2 --configfile config/studies/lajqi2012_ride.yaml
+study: lajqi2012_ride
+ride:
+  classes: [A, B, C, D]          # geometric-mean G_d(n0): 16, 64, 256, 1024 e-6 m^3
+  speeds_kmh: [20, 40, 60, 72, 90]
+  band: [0.011, 2.83]            # [cycles/m]
+  waviness: 2.0
+  n_base: 1024                   # N (D + 2) = 7168 spectral evaluations per class and speed
+  metrics: [rms_weighted_body_acc, dlc, rms_travel]
+  time_domain:
+    duration: 200.0              # [s]: about 1-2 % sampling error of an RMS (ride/summary.md, 1 sigma)
+    road_length: 5000.0          # [m] = 90 km/h x 200 s
+    seed: 7
+    settle: null                 # the vehicle's settling time, 3.9 s
+    tire_models: [linear, liftoff]

@@ -1,0 +1,388 @@
+"""The ride stage (qvm.ride_study, qvm.ride_report): its functions on a tiny ride config, the
+spectral Sobol route against SALib's analyze, the tables' columns and units, the refusals of
+check_ride, and (slow) the stage through Snakemake and the default study's DAG without it."""
+
+import copy
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from SALib.analyze import sobol as salib_sobol
+from workflow_helpers import CONFIG, SNAKEMAKE, TIMEOUT, make_project
+
+from qvm import schemas
+from qvm.comfort import comfort_label
+from qvm.config import ConfigError
+from qvm.parameters import PARAMETER_NAMES, load_vehicle
+from qvm.ride_report import draw_ride_figures, road_psd, write_ride_summary
+from qvm.ride_study import (
+    RIDE_UNITS,
+    TIME_DOMAIN_METRICS,
+    analyze_ride_sobol,
+    check_ride,
+    make_ride_samples,
+    ride_road,
+    ride_spectrum,
+    run_ride_oat,
+    run_ride_reference,
+    run_ride_sobol_speed,
+    run_time_domain,
+)
+from qvm.sensitivity import problem_from_spec
+from qvm.spectral import STATIONARY_METRICS, stationary_rms
+from qvm.store import read_table, read_units, write_table
+
+VEHICLE = "config/vehicles/lajqi2012.yaml"
+# 30 s runs at 72 km/h need 600 m of road; two classes four classes apart in G_d (x16: RMS x4)
+TINY_RIDE = {
+    "classes": ["A", "C"],
+    "speeds_kmh": [20, 72],
+    "n_base": 16,
+    "time_domain": {"duration": 30.0, "road_length": 650.0, "seed": 3},
+}
+FIGURES = ("road_psd", "transmissibility", "comfort", "sobol")
+
+
+def _config(ride=None, **top):
+    config = {
+        "study": "ride_test",
+        "vehicle": VEHICLE,
+        "ride": copy.deepcopy(TINY_RIDE if ride is None else ride),
+    }
+    config.update(top)
+    errors = schemas.errors(config, "config")
+    assert not errors, errors
+    return config
+
+
+@pytest.fixture(scope="module")
+def config():
+    return _config(sobol={"bootstrap": 50})
+
+
+@pytest.fixture(scope="module")
+def stage(tmp_path_factory, config):
+    """Every table of the ride stage, written by its functions as the workflow's jobs call them."""
+    out = tmp_path_factory.mktemp("ride")
+    ride, sobol = config["ride"], config["sobol"]
+    run_ride_reference(VEHICLE, ride, out / "reference.parquet")
+    run_ride_oat(VEHICLE, ride, out / "oat.parquet")
+    make_ride_samples(VEHICLE, ride, sobol, out / "samples.parquet")
+    parts = [out / f"metrics_v{v:g}.parquet" for v in ride["speeds_kmh"]]
+    for speed, part in zip(ride["speeds_kmh"], parts, strict=True):
+        run_ride_sobol_speed(out / "samples.parquet", ride, speed, part)
+    analyze_ride_sobol(VEHICLE, parts, ride, sobol, out / "metrics.parquet", out / "indices.parquet")
+    run_time_domain(VEHICLE, ride, config["simulation"], out / "time_domain.parquet")
+    return out
+
+
+def test_schema_default_is_no_ride_stage():
+    config = {"study": "x", "vehicle": VEHICLE}
+    assert not schemas.errors(config, "config")
+    assert config["ride"]["classes"] == [] and config["ride"]["time_domain"]["settle"] is None
+    # no classes, no ride rule applies: a dt too coarse for Wk and a bad N pass
+    check_ride(_config(ride={"classes": [], "n_base": 100}, simulation={"dt": 0.008}))
+    with pytest.raises(ConfigError, match="power of two"):
+        check_ride(_config(ride={"classes": ["A"], "n_base": 100}))
+
+
+@pytest.mark.parametrize(
+    "ride, top, match",
+    [
+        ({"n_base": 24}, {}, r"ride.n_base' = 24 must be a power of two"),
+        ({"band": [2.0, 1.0]}, {}, r"ride.band'.*edges must increase"),
+        ({"time_domain": {"road_length": 100.0}}, {}, r"road_length' = 100.0 m is shorter than the 1800 m"),
+        ({"time_domain": {"settle": 99.5}}, {}, r"leaves 0.5 s of the 100.0 s runs"),
+        ({"time_domain": {"duration": 100.0005}}, {}, r"whole number of\s+steps"),
+        ({}, {"simulation": {"dt": 0.006, "duration": 12.0}}, r"simulation.dt' = 0.006 s is too coarse"),
+    ],
+    ids=["n_base", "band", "road-too-short", "settle", "duration-grid", "dt-wk"],
+)
+def test_check_ride_refuses(ride, top, match):
+    base = {
+        "classes": ["B"],
+        "speeds_kmh": [20, 64.8],
+        "time_domain": {"duration": 100.0, "road_length": 2000.0},
+    }
+    merged = {**base, **ride, "time_domain": {**base["time_domain"], **ride.get("time_domain", {})}}
+    config = _config(ride=merged, **top)
+    with pytest.raises(ConfigError, match=match):
+        check_ride(config)
+
+
+def test_check_ride_refuses_a_nonlinear_suspension(tmp_path):
+    text = Path(VEHICLE).read_text() + "suspension:\n  damper: {compression: 3000, rebound: 7000}\n"
+    (tmp_path / "v.yaml").write_text(text)
+    with pytest.raises(ConfigError, match="spectral route is for the linear model"):
+        check_ride(_config(vehicle=str(tmp_path / "v.yaml")))
+
+
+def test_tables_have_their_columns_and_units(stage):
+    metrics = list(STATIONARY_METRICS)
+    expected = {
+        "reference": ["road", "gd_n0", "speed_kmh", *metrics, "comfort_label"],
+        "oat": ["road", "speed_kmh", "parameter", "level", "value", *PARAMETER_NAMES, *metrics],
+        "samples": ["sample", *PARAMETER_NAMES],
+        "metrics": ["sample", "road", "speed_kmh", "tire", *metrics],
+        "indices": ["speed_kmh", "road", "tire", "metric", "parameter", "S1", "S1_conf", "ST", "ST_conf"],
+        "time_domain": [
+            "road",
+            "speed_kmh",
+            "tire",
+            "settle",
+            "duration",
+            *TIME_DOMAIN_METRICS,
+            *[f"{m}_spectral" for m in metrics],
+            *[f"{m}_sigma" for m in metrics],
+        ],
+    }
+    for name, columns in expected.items():
+        units = read_units(stage / f"{name}.parquet")
+        assert list(units) == columns, name
+    units = {**read_units(stage / "reference.parquet"), **read_units(stage / "time_domain.parquet")}
+    assert units["rms_weighted_body_acc"] == "m/s^2" and units["dlc"] == "1" and units["rms_travel"] == "m"
+    assert units["gd_n0"] == "m^3" and units["vdv"] == "m/s^1.75" and units["rms_travel_spectral"] == "m"
+    assert units["settle"] == "s" and units["rms_travel_sigma"] == "1" and units["road"] == ""
+    assert all(unit == RIDE_UNITS.get(key, unit) for key, unit in units.items())
+
+
+def test_reference_is_the_spectral_route_with_its_comfort_label(stage, config):
+    spec = load_vehicle(VEHICLE)
+    reference = read_table(stage / "reference.parquet")
+    assert list(zip(reference["road"], reference["speed_kmh"], strict=True)) == [
+        ("A", 20.0),
+        ("A", 72.0),
+        ("C", 20.0),
+        ("C", 72.0),
+    ]
+    for row in reference.itertuples():
+        values = stationary_rms(spec.parameters, ride_spectrum(config["ride"], row.road), row.speed_kmh)
+        for name in STATIONARY_METRICS:
+            assert getattr(row, name) == values[name][0]  # the same call: the same number
+        assert row.comfort_label == comfort_label(row.rms_weighted_body_acc)
+    # docs/ride.md, the paper's vehicle: class C at 72 km/h
+    c72 = reference[(reference["road"] == "C") & (reference["speed_kmh"] == 72)].iloc[0]
+    assert (round(c72.rms_weighted_body_acc, 3), round(c72.dlc, 3)) == (2.351, 0.278)
+    assert c72.comfort_label == "extremely uncomfortable"
+
+
+def test_a_class_scales_every_rms_and_leaves_the_indices(stage):
+    # G_d(C) = 16 G_d(A) at the same waviness and band: every variance x16, every RMS x4, and the
+    # standardised Sobol outputs the same. Only the road PSD's factor differs, so the RMS agree to
+    # rounding (1e-12) and the indices to the rounding of the standardisation (1e-9).
+    reference = read_table(stage / "reference.parquet").set_index(["road", "speed_kmh"])
+    for name in STATIONARY_METRICS:
+        np.testing.assert_allclose(reference.loc["C", name], 4 * reference.loc["A", name], rtol=1e-12)
+    indices = read_table(stage / "indices.parquet")
+    by_class = {
+        road: g.sort_values(["speed_kmh", "metric", "parameter"]) for road, g in indices.groupby("road")
+    }
+    for key in ("S1", "ST"):
+        np.testing.assert_allclose(by_class["C"][key], by_class["A"][key], rtol=0, atol=1e-9, err_msg=key)
+
+
+def test_oat_reference_rows_equal_the_reference_table(stage):
+    oat = read_table(stage / "oat.parquet")
+    reference = read_table(stage / "reference.parquet").set_index(["road", "speed_kmh"])
+    at_reference = oat[oat["level"] == "reference"]
+    assert len(oat) == 15 * 4 and len(at_reference) == 5 * 4
+    for name in STATIONARY_METRICS:
+        expected = reference.loc[
+            list(zip(at_reference["road"], at_reference["speed_kmh"], strict=True)), name
+        ]
+        # a batch of 15 parameter sets against one: the same arithmetic per row
+        np.testing.assert_allclose(at_reference[name], expected, rtol=1e-12)
+    lower = oat[(oat["parameter"] == "c_d") & (oat["level"] == "lower")]
+    assert (lower["c_d"] == lower["value"]).all() and (lower["k_s"] == 55227.0).all()
+
+
+def test_indices_equal_salib_analyze_on_the_same_outputs(stage, config):
+    # SALib's analyze is the oracle: same estimators, same bootstrap resamples (same seed); the
+    # tolerances are those of tests/test_sensitivity.py (sums in another order)
+    problem = problem_from_spec(load_vehicle(VEHICLE))
+    metrics = read_table(stage / "metrics.parquet")
+    indices = read_table(stage / "indices.parquet")
+    sobol = config["sobol"]
+    assert len(metrics) == 16 * (5 + 2) * 2 * 2  # N (D + 2) samples, two classes, two speeds
+    for (road, speed, metric), table in indices.groupby(["road", "speed_kmh", "metric"]):
+        y = metrics[(metrics["road"] == road) & (metrics["speed_kmh"] == speed)].sort_values("sample")[metric]
+        ref = salib_sobol.analyze(
+            problem,
+            y.to_numpy(),
+            calc_second_order=False,
+            num_resamples=sobol["bootstrap"],
+            conf_level=sobol["confidence"],
+            seed=sobol["bootstrap_seed"],
+        )
+        for key in ("S1", "ST"):
+            np.testing.assert_allclose(table[key], ref[key], rtol=0, atol=2e-13, err_msg=key)
+            np.testing.assert_allclose(table[f"{key}_conf"], ref[f"{key}_conf"], rtol=0, atol=6e-13)
+    assert set(indices["metric"]) == set(config["ride"]["metrics"]) and set(indices["tire"]) == {"linear"}
+
+
+def test_time_domain_linear_tyre_agrees_with_the_spectral_route(stage):
+    frame = read_table(stage / "time_domain.parquet")
+    assert sorted(set(frame["tire"])) == ["liftoff", "linear"] and len(frame) == 2 * 2 * 2
+    linear = frame[frame["tire"] == "linear"]
+    for name in STATIONARY_METRICS:
+        change = linear[name] / linear[f"{name}_spectral"] - 1
+        # 4 standard deviations of the estimate (the sigma bounds a random-phase road's scatter)
+        assert (np.abs(change) < 4 * linear[f"{name}_sigma"]).all(), (name, change.to_numpy())
+    # class A never lifts the wheel: the lift-off tyre is the linear one there (another code path)
+    a = frame[frame["road"] == "A"].set_index(["speed_kmh", "tire"])
+    assert (a["contact_loss_s"] == 0).all()
+    np.testing.assert_allclose(
+        a.xs("liftoff", level="tire")[list(TIME_DOMAIN_METRICS)],
+        a.xs("linear", level="tire")[list(TIME_DOMAIN_METRICS)],
+        rtol=1e-9,
+    )
+
+
+def test_one_road_per_class_same_seed(config):
+    # the same phases for every class: class C's road is class A's, 4 times higher
+    a, c = ride_road(config["ride"], "A"), ride_road(config["ride"], "C")
+    x = np.linspace(0, 600, 1001)
+    np.testing.assert_allclose(c.height_at(x), 4 * a.height_at(x), rtol=1e-12, atol=1e-15)
+    n, psd = road_psd(a)
+    inside = (n > 0.05) & (n < 1)
+    # docs/ride.md: the generated road's Welch PSD within 20 % of the target over 0.05-1 cycles/m,
+    # here on average over the band (a 650 m road leaves each Welch bin a few cycles)
+    ratio = psd[inside] / a.spectrum.psd(n[inside])
+    assert abs(np.mean(ratio) - 1) < 0.2
+
+
+def test_summary_and_figures(stage, config, tmp_path):
+    bump = pd.DataFrame(
+        [
+            {
+                "speed_kmh": 10.0,
+                "tire": tire,
+                "metric": m,
+                "parameter": p,
+                "S1": s,
+                "S1_conf": 0.0,
+                "ST": s,
+                "ST_conf": 0.0,
+            }
+            for tire in ("linear", "liftoff")
+            for m in ("rms_body_acc", "peak_body_acc", "peak_tire_force", "max_travel")
+            for p, s in zip(PARAMETER_NAMES, (0.5, 0.1, 0.3, 0.05, 0.2), strict=True)
+        ]
+    )
+    write_table(bump, tmp_path / "bump.parquet")
+    ride = config["ride"]
+    write_ride_summary(
+        VEHICLE,
+        *(stage / f"{n}.parquet" for n in ("reference", "oat", "indices", "time_domain")),
+        tmp_path / "bump.parquet",
+        ride,
+        tmp_path / "summary.md",
+    )
+    text = (tmp_path / "summary.md").read_text()
+    reference = read_table(stage / "reference.parquet")
+    for row in reference.itertuples():
+        assert (
+            f"| {row.road} | {row.speed_kmh:g} | {row.rms_weighted_body_acc:.3f} | {row.comfort_label} |"
+            in text
+        )
+    # the classes share a ranking row (indices independent of the class); the bump ranking is there
+    assert re.search(r"\| rms_travel \| 72 \| A, C \| c_d ", text)
+    assert (
+        "| rms_weighted_body_acc | peak_body_acc | 10 | k_s 0.50, k_t 0.30, m_u 0.20, c_d 0.10, m_s 0.05 |"
+        in text
+    )
+    assert "Transients" in text and "`vdv`" in text
+    out = {name: tmp_path / f"ride_{name}.png" for name in FIGURES}
+    draw_ride_figures(
+        VEHICLE,
+        stage / "reference.parquet",
+        stage / "time_domain.parquet",
+        stage / "indices.parquet",
+        ride,
+        out,
+        dpi=50,
+    )
+    for path in out.values():
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# --- through Snakemake ------------------------------------------------------------------------
+
+RIDE_CONFIG = """
+ride:
+  classes: [A, D]
+  speeds_kmh: [30, 60]
+  n_base: 8
+  time_domain: {duration: 20.0, road_length: 400.0, seed: 1}
+"""
+RIDE_OUTPUTS = [
+    *[
+        f"ride/{name}.parquet"
+        for name in ("reference", "oat", "samples", "metrics", "indices", "time_domain")
+    ],
+    "ride/summary.md",
+    *[f"figures/ride_{name}.png" for name in FIGURES],
+]
+
+
+def _job_counts(workdir, configfile):
+    run = subprocess.run(
+        [SNAKEMAKE, "-n", "-j2", "--configfile", configfile],
+        cwd=workdir,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+    )
+    assert run.returncode == 0, run.stderr[-4000:]
+    stats = run.stdout.split("Job stats:")[1]
+    return {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)$", stats, re.M) if m[1] != "total"}
+
+
+@pytest.mark.slow
+def test_default_dag_has_no_ride_jobs(tmp_path):
+    workdir = make_project(tmp_path)
+    (workdir / "empty.yaml").write_text(CONFIG.format(study="tiny", chunk_size=48) + "ride: {classes: []}\n")
+    (workdir / "ride.yaml").write_text(CONFIG.format(study="tiny", chunk_size=48) + RIDE_CONFIG)
+    without = _job_counts(workdir, "tiny.yaml")
+    assert _job_counts(workdir, "empty.yaml") == without
+    assert not [name for name in without if name.startswith("ride")]
+    with_ride = _job_counts(workdir, "ride.yaml")
+    ride_jobs = {name: n for name, n in with_ride.items() if name.startswith("ride")}
+    assert {name: n for name, n in with_ride.items() if name not in ride_jobs} == without
+    assert ride_jobs == {
+        "ride_reference": 1,
+        "ride_oat": 1,
+        "ride_samples": 1,
+        "ride_sobol_speed": 2,
+        "ride_indices": 1,
+        "ride_time_domain": 1,
+        "ride_figures": 1,
+        "ride_summary": 1,
+    }
+
+
+@pytest.mark.slow
+def test_ride_stage_through_snakemake(tmp_path):
+    workdir = make_project(tmp_path)
+    (workdir / "ride.yaml").write_text(CONFIG.format(study="tiny_ride", chunk_size=48) + RIDE_CONFIG)
+    targets = [f"results/tiny_ride/{path}" for path in RIDE_OUTPUTS]
+    run = subprocess.run(
+        [SNAKEMAKE, *targets, "-j2", "--configfile", "ride.yaml"],
+        cwd=workdir,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+    )
+    assert run.returncode == 0, run.stderr[-4000:]
+    results = workdir / "results" / "tiny_ride"
+    missing = [path for path in RIDE_OUTPUTS if not (results / path).is_file()]
+    assert not missing
+    reference = read_table(results / "ride/reference.parquet")
+    assert sorted(set(reference["road"])) == ["A", "D"] and sorted(set(reference["speed_kmh"])) == [
+        30.0,
+        60.0,
+    ]
+    assert "| D | 60 |" in (results / "ride/summary.md").read_text()

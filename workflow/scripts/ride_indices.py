@@ -1,0 +1,16 @@
+# Ride stage: gather the speeds' Sobol metrics, then S1 and ST per class and speed
+# (qvm.ride_study.analyze_ride_sobol).
+import sys
+
+sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
+
+from qvm.ride_study import analyze_ride_sobol  # noqa: E402
+
+analyze_ride_sobol(
+    snakemake.params.vehicle,  # noqa: F821
+    snakemake.input.parts,  # noqa: F821
+    snakemake.params.ride,  # noqa: F821
+    snakemake.params.sobol,  # noqa: F821
+    snakemake.output.metrics,  # noqa: F821
+    snakemake.output.indices,  # noqa: F821
+)

@@ -1,0 +1,17 @@
+# Ride stage summary: ride/summary.md (qvm.ride_report.write_ride_summary).
+import sys
+
+sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
+
+from qvm.ride_report import write_ride_summary  # noqa: E402
+
+write_ride_summary(
+    snakemake.params.vehicle,  # noqa: F821
+    snakemake.input.reference,  # noqa: F821
+    snakemake.input.oat,  # noqa: F821
+    snakemake.input.indices,  # noqa: F821
+    snakemake.input.time_domain,  # noqa: F821
+    snakemake.input.bump_indices,  # noqa: F821
+    snakemake.params.ride,  # noqa: F821
+    snakemake.output.summary,  # noqa: F821
+)
