@@ -159,17 +159,28 @@ def _squared(unit: str) -> str:
 def analyze_moment_free(vehicle_path, samples_path, metrics_path, sobol: dict, speeds_kmh, tires, out_path):
     """Borgonovo's delta and PAWN of every metric of ``sobol["metrics"]``, per speed and tyre model.
 
-    On the Sobol design as it is (``samples_path``: its inputs; ``metrics_path``: the metrics of
-    every run). Writes ``speed_kmh, tire, metric, parameter`` and the columns of
+    On the runs of the Sobol design's A and B matrices (``samples_path``: its inputs;
+    ``metrics_path``: the metrics of every run): 2N independent points of the design, where the
+    AB (and BA) rows only recombine their coordinates. All N (2D + 2) runs would cost D + 1 times
+    as much (delta's kernel density estimates grow with the runs; 704 s for the default study's
+    12288 runs per case, 10 resamples, on the shared two-core machine). Writes ``speed_kmh, tire, metric, parameter`` and the columns of
     :data:`qvm.sensitivity_moment.MOMENT_FREE_UNITS` [1] and ``note``.
     """
     problem = problem_from_spec(load_vehicle(vehicle_path))
     samples = read_table(samples_path).sort_values("sample")
+    step = n_sobol_samples(1, problem["num_vars"], sobol["second_order"])  # runs per base sample
+    if len(samples) != sobol["n_base"] * step:
+        raise ValueError(
+            f"{samples_path}: {len(samples)} runs; expected N (2D + 2) or N (D + 2) = {sobol['n_base'] * step}"
+        )
+    a_and_b = (samples["sample"] % step == 0) | (samples["sample"] % step == step - 1)
+    samples = samples[a_and_b]
     X = samples[list(PARAMETER_NAMES)].to_numpy()
     metrics = read_table(metrics_path)
     frames = []
     for tire, speed in itertools.product(tires, np.atleast_1d(speeds_kmh).astype(float)):
         case = metrics[(metrics["tire"] == tire) & (metrics["speed_kmh"] == speed)].sort_values("sample")
+        case = case[case["sample"].isin(samples["sample"])]
         if not np.array_equal(case["sample"].to_numpy(), samples["sample"].to_numpy()):
             raise ValueError(f"{metrics_path}: {tire} tyre at {speed:g} km/h lacks runs of {samples_path}")
         for metric in sobol["metrics"]:
