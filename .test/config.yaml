@@ -11,4 +11,6 @@ sobol:
   bootstrap: 100
   chunk_size: 300
   timeseries_rate_hz: 50
+  moment_free: true      # delta and PAWN: opt-in for users (slow at full N), exercised here
+  delta_resamples: 10
 figures: {dpi: 60}

@@ -160,6 +160,14 @@ properties:
           Stored channels whose time-resolved and aggregated Sobol indices are computed
           (sobol/indices_time.parquet, sobol/indices_aggregated.parquet); none without stored
           series (timeseries_rate_hz 0).
+      moment_free:
+        type: boolean
+        default: false
+        description: >-
+          Also compute Borgonovo's delta and PAWN (SALib) of every metric on the Sobol design
+          (sobol/indices_moment_free.parquet), and rank degenerate metrics in summary.md by delta.
+          Off by default: delta's kernel density bootstrap costs about 170 job-seconds at N = 1024
+          (six times the rest of the default study).
       delta_resamples:
         type: integer
         minimum: 2

@@ -54,6 +54,7 @@ def each_tire(pattern):
     return [pattern.replace("{tire}", tire) for tire in TIRES]
 
 
+MOMENT_FREE = config["sobol"]["moment_free"]
 N_CHUNKS = qvm.resources.chunk_count(config["sobol"])
 CHUNKS = [f"{i:04d}" for i in range(N_CHUNKS)]
 DPI = config["figures"]["dpi"]
@@ -118,7 +119,8 @@ def all_outputs():
         expand(f"{R}/figures/sobol_s2_{{tire}}.png", tire=TIRES),
         expand(f"{R}/figures/sobol_convergence_{{tire}}.png", tire=TIRES),
         f"{R}/sobol/convergence.parquet",
-        f"{R}/sobol/indices_moment_free.parquet",
+        # delta and PAWN only when asked for (sobol.moment_free): their cost is a multiple of the study's
+        [f"{R}/sobol/indices_moment_free.parquet"] if MOMENT_FREE else [],
         # time-resolved indices need stored series: none with sobol.timeseries_rate_hz 0
         (
             [

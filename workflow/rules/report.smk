@@ -138,7 +138,7 @@ rule summary:
         indices=f"{R}/sobol/indices.parquet",
         sobol_metrics=f"{R}/sobol/metrics.parquet",
         convergence=f"{R}/sobol/convergence.parquet",
-        moment_free=f"{R}/sobol/indices_moment_free.parquet",
+        moment_free=f"{R}/sobol/indices_moment_free.parquet" if MOMENT_FREE else [],
     output:
         summary=report(
             f"{R}/summary.md", caption="../report/summary.rst", category="0 Summary"

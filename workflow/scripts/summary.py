@@ -12,5 +12,5 @@ write_summary(
     snakemake.output.summary,  # noqa: F821
     sobol_metrics_path=snakemake.input.sobol_metrics,  # noqa: F821
     convergence_path=snakemake.input.convergence,  # noqa: F821
-    moment_free_path=snakemake.input.moment_free,  # noqa: F821
+    moment_free_path=snakemake.input.moment_free or None,  # noqa: F821 ([] unless sobol.moment_free)
 )
