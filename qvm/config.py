@@ -288,6 +288,10 @@ def check_study(config: dict, where="config", vehicle=None) -> None:
     except VehicleFileError as exc:
         raise ConfigError(f"{_at(where, 'vehicle')}: key 'vehicle': {exc}") from None
     _modes_resolved(spec, dt, where)
+    if config["ride"]["classes"]:
+        from .ride_study import check_ride  # the ride stage's rules; that module imports this one
+
+        check_ride(config, where, vehicle)
 
 
 def _modes_resolved(spec, dt, where):

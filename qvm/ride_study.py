@@ -71,8 +71,11 @@ RIDE_UNITS = {
 }
 
 
-def check_ride(config: dict, where="config") -> None:
+def check_ride(config: dict, where="config", vehicle=None) -> None:
     """Cross-key rules of the ``ride`` key of a schema-validated config (nothing without classes).
+
+    Called by :func:`qvm.config.check_study`; ``vehicle`` is the vehicle file's path if not
+    ``config["vehicle"]``.
 
     Raises
     ------
@@ -92,7 +95,7 @@ def check_ride(config: dict, where="config") -> None:
     except RoadError as exc:
         raise ConfigError(f"{_source(where, 'ride.band')}: key 'ride.band': {exc}") from None
     try:
-        spec = load_vehicle(config["vehicle"])
+        spec = load_vehicle(config["vehicle"] if vehicle is None else vehicle)
     except VehicleFileError as exc:
         raise ConfigError(f"{_source(where, 'vehicle')}: key 'vehicle': {exc}") from None
     if not spec.suspension.is_linear:

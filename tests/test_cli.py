@@ -363,3 +363,12 @@ def test_simulate_reports_progress_over_many_speeds(monkeypatch, capsys):
 def test_simulate_prints_no_progress_for_a_short_batch(capsys):
     assert main(["simulate", "--speed", "10", "20", "--json"]) == 0
     assert "runs (" not in capsys.readouterr().err
+
+
+def test_check_applies_the_ride_stage_rules(repo_root, tmp_path, monkeypatch, capsys):
+    # the cross-key rules of the ride key run in qvm check as in the workflow (qvm.config.check_study)
+    study = tmp_path / "ride.yaml"
+    study.write_text("study: ride\nride: {classes: [C], n_base: 100}\n")
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", str(repo_root / "config" / "config.yaml"), str(study)]) == 2
+    assert "key 'ride.n_base' = 100 must be a power of two" in capsys.readouterr().err

@@ -6,15 +6,7 @@ RR = f"{R}/ride"
 RIDE_SPEEDS = [qvm.study.speed_label(v) for v in RIDE["speeds_kmh"]]
 RIDE_FIGURES = ("road_psd", "transmissibility", "comfort", "sobol")
 
-if RIDE["classes"]:
-    import qvm.ride_study
-
-    # the ride stage's cross-key rules, refused as common.smk refuses the others
-    try:
-        qvm.ride_study.check_ride(config, config_sources())
-    except qvm.config.ConfigError as exc:
-        print(f"Config error: {exc}", file=sys.stderr)
-        sys.exit(2)
+# the ride key's cross-key rules are checked with the others (qvm.config.check_study, common.smk)
 
 
 # the keys of `ride` each rule uses, passed as params so that only their change reruns it
