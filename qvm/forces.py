@@ -7,8 +7,7 @@ every integrator evaluates the same laws; the arrays that describe the nonlinear
 
 from __future__ import annotations
 
-from numba import njit
-
+from .solve.cache import kernel_jit
 from .solve.layout import (
     BUMP_CUBIC,
     BUMP_GAP,
@@ -28,7 +27,7 @@ __all__ = [
 ]
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def damper_per_unit(v, nodes_v, nodes_phi):
     """phi(v): the damper curve per unit c_d, linear between nodes and beyond the ends.
 
@@ -41,7 +40,7 @@ def damper_per_unit(v, nodes_v, nodes_phi):
     return nodes_phi[i] + (v - nodes_v[i]) * nodes_phi[n + i]
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def stop_force(travel, gap, stiffness, cubic):
     """k d + k3 d^3 with d = travel - gap when positive, else 0. [N]"""
     d = travel - gap
@@ -50,7 +49,7 @@ def stop_force(travel, gap, stiffness, cubic):
     return stiffness * d + cubic * d * d * d
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def suspension_force(compression, velocity, k_s, c_d, nodes_v, nodes_phi, stops):
     """Force of spring, damper and stops pushing the body up (and the wheel down). [N]
 
@@ -64,7 +63,7 @@ def suspension_force(compression, velocity, k_s, c_d, nodes_v, nodes_phi, stops)
     )
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def linear_suspension_force(compression, velocity, k_s, c_d):
     """The paper's linear spring and damper, k_s (z_u - z_s) + c_d (v_u - v_s). [N]
 
@@ -74,7 +73,7 @@ def linear_suspension_force(compression, velocity, k_s, c_d):
     return k_s * compression + c_d * velocity
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def contact_force(f_static, k_t, z_r, z_u):
     """The contact function F_static + k_t (z_r - z_u): the linear tyre's total force. [N]
 
@@ -84,7 +83,7 @@ def contact_force(f_static, k_t, z_r, z_u):
     return f_static + k_t * (z_r - z_u)
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def tire_force(contact, liftoff):
     """Total vertical tyre force from the contact function of :func:`contact_force`. [N]
 

@@ -54,7 +54,6 @@ References
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from .columns import (
     CHANNEL_UNITS,
@@ -69,6 +68,7 @@ from .comfort import MTVV_WINDOW, comfort_metrics, rms, wk_sos
 from .forces import contact_force, linear_suspension_force, suspension_force, tire_force
 from .model import GRAVITY, force_model
 from .parameters import as_batch
+from .solve.cache import kernel_jit
 
 __all__ = [
     "CHANNEL_UNITS",
@@ -154,7 +154,7 @@ def channels(params, timepts, z_r, states, forces=None, dtype=np.float64):
     return {"t": np.broadcast_to(timepts, states.shape[:2]), **dict(zip(_CHANNEL_ROWS, out, strict=True))}
 
 
-@njit(cache=True)
+@kernel_jit()
 def fill_channels(params, z_r, states, linear, nodes_v, nodes_phi, stops, liftoff, out):
     """The channels of :func:`channels` along stored states, in one pass.
 
@@ -248,7 +248,7 @@ def _negative_fraction(a, b):
     return np.where((a < 0) & (b < 0), 1.0, np.where((a < 0) ^ (b < 0), crossing, 0.0))
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def metric_init(acc, j, contact0, f_z0, a_s0, f_tire0, travel0, weight):
     """Start column j of an accumulator, shape (N_METRICS, n_lanes), with a first sample.
 
@@ -265,7 +265,7 @@ def metric_init(acc, j, contact0, f_z0, a_s0, f_tire0, travel0, weight):
     acc[_LOSS_EVENTS, j] = 1.0 if contact0 < 0.0 else 0.0
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def metric_update(acc, j, contact_prev, contact, f_z, a_s, f_tire, travel, dt, weight):
     """Fold one new sample into column j of the accumulator (see :func:`metrics`).
 
@@ -281,7 +281,7 @@ def metric_update(acc, j, contact_prev, contact, f_z, a_s, f_tire, travel, dt, w
     acc[_LOSS_EVENTS, j] += 1.0 if (contact_prev >= 0.0 and contact < 0.0) else 0.0
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def negative_fraction(a, b):
     """Fraction of a step where the linear segment from a to b is below zero."""
     if a < 0.0 and b < 0.0:
@@ -291,7 +291,7 @@ def negative_fraction(a, b):
     return a / (a - b) if a < 0.0 else b / (b - a)
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def metric_finish(acc, j, n_settled, out):
     """Write column j of the accumulator as metrics into ``out`` (shape (N_METRICS,)).
 
@@ -320,20 +320,20 @@ def ride_accumulator(comfort_on, dt):
     return wk_sos(dt), int(round(MTVV_WINDOW / dt)), N_RIDE_METRICS
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def settled_weight(i, settle_start):
     """1.0 for full-rate sample i of the stationary measures (i >= settle_start), else 0.0."""
     return 1.0 if i >= settle_start else 0.0
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def ride_window(i, n_window):
     """(pos, full) of full-rate sample i for :func:`ride_update`: its ring slot, and 1.0 once
     the MTVV window ending at it holds n_window samples, else 0.0."""
     return i % n_window, (1.0 if i >= n_window - 1 else 0.0)
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def ride_update(racc, ring, sos, a_s, f_tire, travel, weight, pos, full):
     """Fold one sample of every lane into the ride accumulator (see :func:`metrics`).
 
@@ -370,7 +370,7 @@ def ride_update(racc, ring, sos, a_s, f_tire, travel, weight, pos, full):
         racc[_MAX_WINDOW, j] = max(racc[_MAX_WINDOW, j], full * window)
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def ride_finish(racc, j, n_settled, n_window, dt, f_static, out):
     """Write column j of the ride accumulator as ride metrics into ``out`` (N_RIDE_METRICS,).
 

@@ -10,11 +10,12 @@ taken from that instant on. The exact method uses the same step for the lift-off
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .. import forces, outputs
 from ..model import GRAVITY, ForceModel
 from .base import Problem, allocate, compiled_output
+from .cache import kernel_jit
 from .layout import (
     BUMP_GAP,
     BUMP_STIFFNESS,
@@ -126,7 +127,7 @@ def auto_substeps(p, forces: ForceModel, dt) -> np.ndarray:
     return np.maximum(1, np.ceil(omega_max * dt / OMEGA_H_MAX)).astype(np.int64)
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def accelerations(z_u, z_s, v_u, v_s, z_r, pr, nodes_v, nodes_phi, stops, liftoff):
     """(a_u, a_s): the right-hand side of the model for v_u and v_s (z_u' = v_u, z_s' = v_s). [m/s^2]
 
@@ -139,7 +140,7 @@ def accelerations(z_u, z_s, v_u, v_s, z_r, pr, nodes_v, nodes_phi, stops, liftof
     return (f_tire - f_susp) * pr[INV_M_U], f_susp * pr[INV_M_S]
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def rk4_step(z_u, z_s, v_u, v_s, h, r0, rm, r1, pr, nodes_v, nodes_phi, stops, liftoff):
     """One classical RK4 step of length h [s]; r0, rm, r1: road height at its start, middle, end [m].
 
@@ -162,7 +163,7 @@ def rk4_step(z_u, z_s, v_u, v_s, h, r0, rm, r1, pr, nodes_v, nodes_phi, stops, l
     )
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _rk4_on_ramp(z_u, z_s, v_u, v_s, s, h, u0, slope, pr, nodes_v, nodes_phi, stops, liftoff):
     """:func:`rk4_step` from time s into a road interval where z_r = u0 + slope s."""
     r0 = u0 + slope * s
@@ -171,7 +172,7 @@ def _rk4_on_ramp(z_u, z_s, v_u, v_s, s, h, u0, slope, pr, nodes_v, nodes_phi, st
     return rk4_step(z_u, z_s, v_u, v_s, h, r0, rm, r1, pr, nodes_v, nodes_phi, stops, liftoff)
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _switch(i, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
     """Switching function i: 0 tyre contact [N], 1 bump stop, 2 rebound stop [m], 3+ damper kinks [m/s]."""
     if i == SWITCH_CONTACT:
@@ -183,7 +184,7 @@ def _switch(i, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
     return (v_u - v_s) - kinks[i - SWITCH_KINKS]
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _any_switch(active, g, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
     """Evaluate the switching functions into g; True if one changed sign since its last value."""
     changed = False
@@ -196,7 +197,7 @@ def _any_switch(active, g, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
     return changed
 
 
-@njit(cache=True)
+@kernel_jit()
 def find_first_event(active, g, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
     """The switching function that changes sign first over a step, by linear interpolation.
 
@@ -218,7 +219,7 @@ def find_first_event(active, g, z_u, z_s, v_u, v_s, z_r, pr, kinks, stops):
     return first, ga, gb
 
 
-@njit(cache=True)
+@kernel_jit()
 def locate_event(x, s, h, first, ga, gb, u0, slope, pr, nodes_v, nodes_phi, kinks, stops, liftoff):
     """Instant where switching function ``first`` crosses zero within an RK4 step from s.
 
@@ -252,7 +253,7 @@ def locate_event(x, s, h, first, ga, gb, u0, slope, pr, nodes_v, nodes_phi, kink
     return b, gb
 
 
-@njit(cache=True)
+@kernel_jit()
 def step_with_events(x, s, s_end, u0, slope, pr, nodes_v, nodes_phi, kinks, stops, liftoff, active, g):
     """Integrate x (4,) from s to s_end, cutting the step at every switching instant.
 
@@ -284,7 +285,7 @@ def step_with_events(x, s, s_end, u0, slope, pr, nodes_v, nodes_phi, kinks, stop
         g[first] = gb  # the located side, whatever rounding says at the cut
 
 
-@njit(parallel=True, cache=True)
+@kernel_jit(parallel=True)
 def _events_kernel(
     run_params,
     nodes_v,

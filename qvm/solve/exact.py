@@ -10,12 +10,13 @@ which the tyre lands or lifts are redone by the events method's
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .. import forces, outputs
 from ..model import state_matrices, static_tire_load
 from . import foh
 from .base import Problem, allocate, compiled_output
+from .cache import kernel_jit
 from .events import pack_run_params, step_with_events, substeps_per_run
 from .layout import (
     C_D,
@@ -93,7 +94,7 @@ def _coefficients(p, liftoff, dt):
     return coef
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _contact_step(c, j, z_u, z_s, v_u, v_s, u0, du):
     """Exact step of lane j in contact: Ad x + G0 u0 + G1 du, c of shape (N_COEF, LANES)."""
     a, g0, g1 = CONTACT_AD, CONTACT_G0, CONTACT_G1
@@ -125,7 +126,7 @@ def _contact_step(c, j, z_u, z_s, v_u, v_s, u0, du):
     )
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _flight_step(c, j, z_u, z_s, v_u, v_s):
     """Exact step of lane j in flight: Ad_f x + constant term, c of shape (N_COEF, LANES)."""
     a, f = FLIGHT_AD, FLIGHT_CONST
@@ -137,7 +138,7 @@ def _flight_step(c, j, z_u, z_s, v_u, v_s):
     )
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _ride_inputs(x, contact, ph, liftoff, a_s, f_tire, travel):
     """a_s, f_tire and travel of every lane from its state x (4, LANES) and contact function."""
     for j in range(LANES):
@@ -147,7 +148,7 @@ def _ride_inputs(x, contact, ph, liftoff, a_s, f_tire, travel):
         travel[j] = x[1, j] - x[0, j]
 
 
-@njit(parallel=True, cache=True)
+@kernel_jit(parallel=True)
 def exact_kernel(
     coef,
     run_params,

@@ -19,10 +19,11 @@ References
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from ..model import state_matrices
 from ..parameters import as_batch
+from .cache import kernel_jit
 
 __all__ = ["discretize", "discretize_matrices", "expm_taylor", "EXPM_THETA", "EXPM_DEGREE"]
 
@@ -93,7 +94,7 @@ def discretize_matrices(A, B, dt, omega):
     return E[:, :4, :4], E[:, :4, 4], E[:, :4, 5]
 
 
-@njit(cache=True, inline="always")
+@kernel_jit(inline="always")
 def _matmul(a, b, out):
     n = a.shape[0]
     for i in range(n):
@@ -104,7 +105,7 @@ def _matmul(a, b, out):
             out[i, j] = acc
 
 
-@njit(parallel=True, cache=True)
+@kernel_jit(parallel=True)
 def expm_taylor(M, out):
     """expm of every matrix of a stack by scaling and squaring a Taylor polynomial.
 

@@ -2,8 +2,8 @@
 
 Plain integers, no numba and no numpy: the workflow's resource model imports :data:`LANES`
 without paying for the compiler. numba freezes these values into a kernel when it compiles
-it, and its cache is keyed on the kernel's own source file only: after changing a value here,
-delete ``qvm/solve/__pycache__/*.nbi`` and ``*.nbc``.
+it; the kernels' cache is keyed on this file too (:mod:`qvm.solve.cache`), so a changed value
+recompiles them.
 """
 
 __all__ = [

@@ -8,11 +8,12 @@ road as the exact method), hold the full-rate time series and take the metrics f
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
 from .. import outputs
 from ..model import N_STATES
 from .base import Problem
+from .cache import kernel_jit
 from .events import accelerations, pack_run_params, rk4_step
 
 __all__ = ["run_rk4", "run_solve_ivp"]
@@ -60,7 +61,7 @@ def _simulate_rk4(problem: Problem):
     return out
 
 
-@njit(parallel=True, cache=True)
+@kernel_jit(parallel=True)
 def _rk4_kernel(run_params, nodes_v, nodes_phi, stops, u_full, u_mid, h, x0, out):
     """:func:`~qvm.solve.events.rk4_step` over the grid for every run (the linear tyre).
 

@@ -1,0 +1,112 @@
+"""The kernels' on-disk numba cache (qvm.solve.cache): fresh after an edit, reused otherwise.
+
+Each check runs a new interpreter on a temporary copy of the package, as a user's next
+session would, and calls :func:`qvm.outputs.fill_channels`: a cached kernel of
+``qvm/outputs.py`` that inlines the force laws of ``qvm/forces.py``, the case a cache keyed
+on the kernel's own file gets wrong.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import qvm
+from qvm.solve import cache
+
+PACKAGE = Path(qvm.__file__).parent
+
+# prints the contact function of one sample and the kernel's cache hits and misses
+PROBE = """
+import json, numpy as np
+from qvm import outputs
+params = np.array([[20000.0, 1500.0, 200000.0, 400.0, 50.0]])
+states = np.zeros((1, 1, 4))
+out = np.empty((11, 1, 1))
+outputs.fill_channels(params, np.array([0.01]), states, True, np.zeros(2), np.zeros(3),
+                      np.full(6, np.inf), False, out)
+stats = outputs.fill_channels.stats
+print(json.dumps({"contact": out[10, 0, 0], "hits": sum(stats.cache_hits.values()),
+                  "misses": sum(stats.cache_misses.values())}))
+"""
+
+
+def _probe(root):
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}  # the in-tree cache
+    env["PYTHONPATH"] = str(root)
+    done = subprocess.run(
+        [sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, check=True, cwd=root
+    )
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def _index_files(package):
+    return {p: p.stat().st_mtime_ns for p in package.rglob("outputs.fill_channels-*.nbi")}
+
+
+@pytest.fixture
+def package_copy(tmp_path):
+    shutil.copytree(PACKAGE, tmp_path / "qvm", ignore=shutil.ignore_patterns("__pycache__"))
+    return tmp_path
+
+
+def test_an_edit_of_an_inlined_module_recompiles_and_an_unchanged_tree_reuses(package_copy):
+    package = package_copy / "qvm"
+    first = _probe(package_copy)
+    assert first["misses"] == 1 and first["hits"] == 0, first  # compiled and saved
+    index = _index_files(package)
+    assert len(index) == 1
+
+    again = _probe(package_copy)  # unchanged sources: loaded, index not rewritten
+    assert again == {**first, "hits": 1, "misses": 0}
+    assert _index_files(package) == index
+
+    forces = package / "forces.py"
+    text = forces.read_text()
+    edited = text.replace(
+        "return f_static + k_t * (z_r - z_u)", "return 2.0 * (f_static + k_t * (z_r - z_u))"
+    )
+    assert edited != text
+    forces.write_text(edited)
+    after = _probe(package_copy)  # outputs.py untouched, forces.py changed: compiled again
+    assert after["misses"] == 1 and after["hits"] == 0, after
+    assert after["contact"] == 2.0 * first["contact"]  # exact: one more multiplication by 2
+
+
+# qvm modules the kernel modules import for their Python-side helpers only: no compiled code
+# and no constant of theirs is frozen into a kernel (outputs.metrics' as_batch, base.Problem's Road)
+PYTHON_ONLY = {"parameters", "road"}
+
+
+def _relative_imports(module):
+    """The qvm modules that qvm.<module> imports by relative imports, dotted below qvm."""
+    package = module.split(".")[:-1]
+    for node in ast.walk(ast.parse((PACKAGE / f"{module.replace('.', '/')}.py").read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level:
+            base = package[: len(package) - node.level + 1]
+            if node.module:
+                yield ".".join([*base, node.module])
+            else:
+                yield from (".".join([*base, alias.name]) for alias in node.names)
+
+
+def test_the_digest_covers_every_qvm_module_the_kernel_modules_import():
+    covered = {
+        p.relative_to(PACKAGE).with_suffix("").as_posix().replace("/", ".")
+        for pattern in cache.KERNEL_SOURCES
+        for p in PACKAGE.glob(pattern)
+    }
+    kernels = {m for m in covered if "@kernel_jit" in (PACKAGE / f"{m.replace('.', '/')}.py").read_text()}
+    assert {"outputs", "forces", "solve.exact", "solve.events", "solve.foh", "solve.reference"} <= kernels
+    for module in kernels:
+        for name in _relative_imports(module):
+            assert name in covered or name in PYTHON_ONLY, (
+                f"qvm.{module} imports qvm.{name}, which qvm.solve.cache.KERNEL_SOURCES does not hash"
+            )
