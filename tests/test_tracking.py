@@ -49,7 +49,9 @@ SOBOL_STAGE = {
     "sobol_samples",
     "sobol_chunk",
     "sobol_indices",
+    "sobol_series_indices",  # the time-resolved indices of the stored series
     "sobol_figures",
+    "sobol_time_figures",
     "index_tables",
 }
 # what the reference parameters feed, and what the ranges feed (the Sobol design and the OAT)
