@@ -349,6 +349,9 @@ def write_summary(
     sobol_metrics_path=None,
     convergence_path=None,
     moment_free_path=None,
+    morris_path=None,
+    exceedance_path=None,
+    exceedance_indices_path=None,
 ):
     """A short human-readable summary of the study (Markdown, ``templates/summary.md.j2``).
 
@@ -358,7 +361,10 @@ def write_summary(
     ranked by ST; with ``moment_free_path``, by Borgonovo's delta instead); the parameter ranking
     by ST and how it changes between tyre models; and the
     convergence diagnostics, with the indices whose interval is wider than :data:`CI_FLAG` and the
-    N that would narrow them (:func:`decision_grade_n`).
+    N that would narrow them (:func:`decision_grade_n`). With ``morris_path``, the Morris
+    screening's ranking by mu* (:func:`qvm.sensitivity_morris.morris_rankings`); with
+    ``exceedance_path`` and ``exceedance_indices_path``, each exceedance probability and the
+    top parameter of its indicator (:func:`qvm.sensitivity_exceedance.exceedance_rows`).
     """
     spec = load_vehicle(vehicle_path)
     metrics = read_table(metrics_path)
@@ -405,7 +411,20 @@ def write_summary(
         wide=wide.to_dict("records"),
         ci_flag=CI_FLAG,
         margin=HALF_WIDTH_MARGIN,
+        **_screening(morris_path, exceedance_path, exceedance_indices_path),
     )
+
+
+def _screening(morris_path, exceedance_path, exceedance_indices_path) -> dict:
+    """The summary's screening section: Morris rankings and exceedance lines (empty when off)."""
+    from .sensitivity_exceedance import exceedance_rows
+    from .sensitivity_morris import morris_rankings
+
+    morris = morris_rankings(read_table(morris_path)) if morris_path is not None else []
+    exceedance = []
+    if exceedance_path is not None:
+        exceedance = exceedance_rows(read_table(exceedance_indices_path), read_table(exceedance_path))
+    return {"morris": morris, "exceedance": exceedance}
 
 
 def _html_table(frame: pd.DataFrame, flagged: dict) -> str:

@@ -182,6 +182,68 @@ properties:
         maximum: 100
         default: 10
         description: Conditioning intervals of PAWN (SALib.analyze.pawn, its S) [-].
+      exceedance:
+        type: array
+        default: []
+        description: >-
+          Exceedances whose Sobol indices are computed on the Sobol design: the indicator
+          1[metric > threshold] of each run (sobol/indices_exceedance.parquet) and the exceedance
+          probability P with its binomial standard error (sobol/exceedance.parquet, from the 2N
+          runs of the A and B matrices). Empty (the default): none.
+        items:
+          type: object
+          additionalProperties: false
+          required: [metric, threshold]
+          properties:
+            metric: {enum: [peak_body_acc, rms_body_acc, peak_tire_force, min_tire_force, max_travel, contact_loss_s, contact_loss_events], description: "The metric compared with the threshold"}
+            threshold: {type: number, minimum: -1.0e+9, maximum: 1.0e+9, description: "Threshold the metric must exceed (strictly) [the metric's unit: m/s^2, N, m, s or 1]"}
+  screening:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Cheap screening of the parameters before (or instead of) the Sobol study.
+    properties:
+      morris:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >-
+          Morris elementary effects (SALib.sample.morris, SALib.analyze.morris) on a design of
+          their own, r (D + 1) runs per speed and tyre model over the study's road:
+          screening/morris.parquet (mu, mu*, its bootstrap half-width and sigma, in each
+          metric's unit per full range of the parameter) and figures/morris_<tyre>.png.
+        properties:
+          trajectories:
+            type: integer
+            minimum: 0
+            maximum: 100000
+            default: 0
+            description: Trajectories r [-]; 0 (the default) turns the screening off, else at least 2 (20 is usual).
+            not: {const: 1}
+          levels:
+            type: integer
+            minimum: 2
+            maximum: 100
+            multipleOf: 2
+            default: 4
+            description: Grid levels p of the design, even [-]; each step moves a parameter by p / (2 (p - 1)) of its range.
+          seed: {type: integer, minimum: 0, maximum: 4294967295, default: 19910501, description: "Seed of the design and of the bootstrap of mu* [-]"}
+          bootstrap: {type: integer, minimum: 10, maximum: 100000, default: 1000, description: "Bootstrap resamples of mu*'s interval [-]"}
+          confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "Confidence level of mu*'s interval [-]"}
+          speeds_kmh:
+            type: [array, "null"]
+            minItems: 1
+            uniqueItems: true
+            items: {type: number, exclusiveMinimum: 0, maximum: 300, description: "Vehicle speed [km/h]"}
+            default: null
+            description: Speeds of the screening [km/h]; null (the default) the study's speeds_kmh.
+          metrics:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {enum: [peak_body_acc, rms_body_acc, peak_tire_force, min_tire_force, max_travel, contact_loss_s, contact_loss_events]}
+            default: [peak_body_acc, rms_body_acc, peak_tire_force, min_tire_force, max_travel, contact_loss_s]
+            description: Metrics whose elementary effects are computed.
   figures:
     type: object
     additionalProperties: false

@@ -133,6 +133,8 @@ def all_outputs():
         ),
         f"{R}/summary.md",
         f"{R}/tables/indices.html",
+        # Morris screening and exceedance indices, when asked for (workflow/rules/screening.smk)
+        SCREENING_OUTPUTS,
     ]
 
 
