@@ -1,36 +1,58 @@
 # qvm: the paper's quarter-vehicle study end to end, plus global Sobol sensitivity.
 # Run: snakemake -j2   (config: config/config.yaml; results: results/<study>/)
 # Every run with jobs for the study writes results/<study>/run.json (workflow/rules/tracking.smk).
+# With the config key fleet: the study once per vehicle, and their comparison (workflow/rules/fleet.smk).
 
 
 configfile: "config/config.yaml"
 
 
-include: "workflow/rules/common.smk"
-include: "workflow/rules/verification.smk"
-include: "workflow/rules/speeds.smk"
-include: "workflow/rules/oat.smk"
-include: "workflow/rules/sobol.smk"
-include: "workflow/rules/screening.smk"
-include: "workflow/rules/report.smk"
-include: "workflow/rules/ride.smk"
-include: "workflow/rules/tracking.smk"
+if config.get("fleet"):
 
+    include: "workflow/rules/fleet.smk"
 
-rule all:
-    default_target: True
-    input:
-        all_outputs(),
-        RIDE_OUTPUTS,
+    rule all:
+        default_target: True
+        input:
+            FLEET_OUTPUTS,
 
+    # Snakemake calls the main Snakefile's handlers only: these call each vehicle's
+    # (workflow/rules/tracking.smk in its module), so each vehicle's study gets its manifest
+    onstart:
+        for study in FLEET_STUDIES:
+            study.tracking_start()
 
-onstart:
-    tracking_start()
+    onsuccess:
+        for study in FLEET_STUDIES:
+            study.tracking_finish(succeeded=True)
 
+    onerror:
+        for study in FLEET_STUDIES:
+            study.tracking_finish(succeeded=False)
 
-onsuccess:
-    tracking_finish(succeeded=True)
+else:
 
+    include: "workflow/rules/common.smk"
+    include: "workflow/rules/verification.smk"
+    include: "workflow/rules/speeds.smk"
+    include: "workflow/rules/oat.smk"
+    include: "workflow/rules/sobol.smk"
+    include: "workflow/rules/screening.smk"
+    include: "workflow/rules/report.smk"
+    include: "workflow/rules/ride.smk"
+    include: "workflow/rules/tracking.smk"
 
-onerror:
-    tracking_finish(succeeded=False)
+    rule all:
+        default_target: True
+        input:
+            all_outputs(),
+            RIDE_OUTPUTS,
+
+    onstart:
+        tracking_start()
+
+    onsuccess:
+        tracking_finish(succeeded=True)
+
+    onerror:
+        tracking_finish(succeeded=False)

@@ -1,6 +1,6 @@
 """The figures of a study: the paper's Figs 5-14 (:mod:`.paper`), the Sobol index charts
-(:mod:`.sobol`) and the ride stage's figures (:mod:`.ride`), on a shared layout (:mod:`.layout`)
-and fast collections (:mod:`.artists`).
+(:mod:`.sobol`), the ride stage's figures (:mod:`.ride`) and a fleet's comparison (:mod:`.fleet`),
+on a shared layout (:mod:`.layout`) and fast collections (:mod:`.artists`).
 
 Every function takes tables as read from the results layout and writes one PNG.
 """
@@ -9,6 +9,7 @@ import matplotlib
 
 matplotlib.use("Agg")  # before pyplot is imported by the modules below: figures are files, no screen
 
+from .fleet import fleet_st_figure  # noqa: E402
 from .layout import LABELS  # noqa: E402
 from .paper import oat_figure, speeds_figure, tire_models_figure, verification_figure  # noqa: E402
 from .ride import comfort_figure, ride_sobol_figure, road_psd_figure, transmissibility_figure  # noqa: E402
@@ -32,5 +33,6 @@ __all__ = [
     "transmissibility_figure",
     "comfort_figure",
     "ride_sobol_figure",
+    "fleet_st_figure",
     "LABELS",
 ]

@@ -44,6 +44,33 @@ properties:
       https://, databricks, postgresql://, mysql://, mssql:// (a driver as in postgresql+psycopg2://).
       A setting of where runs are logged, not of the study, so it is left out of the manifest's
       config and its hash; needs the mlflow extra (pip install -e '.[mlflow]').
+  fleet:
+    type: object
+    additionalProperties: false
+    required: [name, vehicles]
+    description: >-
+      A study over several vehicles (qvm.fleet; workflow/rules/fleet.smk): every other key of
+      the config applies to each vehicle, whose study is named <fleet name>_<vehicle file stem>
+      and written to results/<that study>/ as a one-vehicle study would be; the comparison goes
+      to results/fleets/<fleet name>/. study and vehicle are then set per vehicle. Absent (the
+      default): one study, of study and vehicle.
+    properties:
+      name:
+        type: string
+        pattern: "^[A-Za-z0-9][A-Za-z0-9_.-]*$"
+        maxLength: 60
+        description: Fleet name, letters, digits and _ . - (no path); the prefix of each vehicle's study name.
+      vehicles:
+        description: >-
+          The vehicle files (paths relative to the project root, as vehicle), or one folder
+          whose *.yaml files are the fleet, in name order; at least one vehicle, no two with
+          the same name or file stem.
+        oneOf:
+          - type: array
+            minItems: 1
+            items: {type: string, minLength: 1}
+          - type: string
+            minLength: 1
   road:
     type: object
     additionalProperties: false

@@ -53,9 +53,18 @@ def _job_name(job):
     return f"{job.rule.name}[{wildcards}]" if wildcards else job.rule.name
 
 
+def _ours(jobs):
+    """The jobs of this study: in a fleet (workflow/rules/fleet.smk) the DAG has every vehicle's."""
+    return [
+        job
+        for job in jobs
+        if not job.output or any(str(f).startswith(f"{R}/") for f in job.output)
+    ]
+
+
 def tracking_start():
     """Write the "running" manifest, unless no job of this run writes into results/<study>/."""
-    needrun = list(workflow.dag.needrun_jobs())
+    needrun = _ours(workflow.dag.needrun_jobs())
     ours = any(str(f).startswith(f"{R}/") for job in needrun for f in job.output)
     if workflow.touch or not ours:
         return
@@ -99,7 +108,7 @@ def tracking_finish(succeeded):
         manifest,
         succeeded=succeeded,
         whole_study=any(job.rule.name == "all" for job in workflow.dag.targetjobs),
-        jobs=[_job_record(job) for job in workflow.dag.jobs],
+        jobs=[_job_record(job) for job in _ours(workflow.dag.jobs)],
     )
     # after the manifest is written: an MLflow failure is reported, not raised
     if MLFLOW_URI:
