@@ -33,6 +33,7 @@ __all__ = [
     "FleetMember",
     "fleet_members",
     "member_config",
+    "check_member_config",
     "fleet_indices",
     "largest_changes",
     "write_fleet_summary",
@@ -142,6 +143,21 @@ def member_config(config: Mapping, member: FleetMember) -> dict:
     own = copy.deepcopy({key: value for key, value in config.items() if key != "fleet"})
     own.update(study=member.study, vehicle=member.vehicle)
     return own
+
+
+def check_member_config(member: FleetMember, resolved: Mapping) -> None:
+    """Refuse a vehicle's resolved config whose study or vehicle is not the fleet's for it.
+
+    Each vehicle's study merges the ``--config`` overrides last, so a ``--config study=...`` or
+    ``vehicle=...`` would give every vehicle that one value.
+    """
+    got = (resolved["study"], resolved["vehicle"])
+    if got != (member.study, member.vehicle):
+        raise ConfigError(
+            f"--config: study and vehicle are set per vehicle in a fleet run; expected study {member.study!r} "
+            f"and vehicle {member.vehicle!r}, got {got[0]!r} and {got[1]!r}: leave study and vehicle out of "
+            "--config (the fleet's name is fleet.name)"
+        )
 
 
 # --- the comparison -----------------------------------------------------------------------

@@ -185,6 +185,20 @@ def test_a_bad_fleet_stops_snakemake_before_any_job(tmp_path):
     assert not (workdir / "results").exists()
 
 
+def test_a_study_given_on_the_command_line_is_refused_in_a_fleet(tmp_path):
+    workdir = make_project(tmp_path)
+    (workdir / "two.yaml").write_text(f"fleet: {{name: two, vehicles: [{PAPER}, {CAR}]}}\n")
+    run = subprocess.run(
+        [SNAKEMAKE, "-n", "-j1", "--configfile", "two.yaml", "--config", "study=x"],
+        cwd=workdir,
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+    )
+    assert run.returncode == 2
+    assert "Config error: --config: study and vehicle are set per vehicle" in run.stderr
+
+
 @pytest.fixture(scope="module")
 def fleet_run(tmp_path_factory):
     workdir = make_project(tmp_path_factory.mktemp("fleet"))

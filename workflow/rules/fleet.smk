@@ -37,6 +37,12 @@ for member in FLEET_MEMBERS:
 # each vehicle's study as its module set it up: its globals (R, TIRES, tracking_start, ...)
 FLEET_STUDIES = [globals()[member.prefix] for member in FLEET_MEMBERS]
 FLEET_TIRES = FLEET_STUDIES[0].TIRES  # one config for all: the same tyre models
+try:
+    for member, study in zip(FLEET_MEMBERS, FLEET_STUDIES):
+        qvm.fleet.check_member_config(member, study.config)
+except qvm.config.ConfigError as exc:
+    print(f"Config error: {exc}", file=sys.stderr)
+    sys.exit(2)
 
 
 # per vehicle, in fleet order, the files of its study the comparison reads
