@@ -18,6 +18,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import pandas as pd
+import yaml
 
 from . import schemas
 from .columns import METRIC_UNITS
@@ -59,13 +60,19 @@ class FleetMember:
     study : str
         Its study: ``<fleet name>_<file stem>``; results in ``results/<study>/``.
     prefix : str
-        Its Snakemake module's name and the prefix of its rules (an identifier).
+        The prefix of its rules, ``<prefix>_<rule>``: the file stem made an identifier.
     """
 
     vehicle: str
     name: str
     study: str
     prefix: str
+
+    @property
+    def module(self) -> str:
+        """Its Snakemake module's name, also the name of its globals in the Snakefile's: one no
+        global of the workflow has (a stem such as ``config`` would shadow the config)."""
+        return f"vehicle_{self.prefix}"
 
 
 def _entries(vehicles) -> list[tuple[str, str]]:
@@ -91,7 +98,7 @@ def _vehicle_name(key: str, path: str) -> str:
         raise ConfigError(f"{key}: expected a vehicle file; {path!r} does not exist")
     try:
         data = read_yaml(Path(path).read_text())
-    except Exception as exc:  # any YAML or decoding error: the file is not a vehicle file
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{key}: expected a vehicle file; {path!r} is not YAML ({exc})") from None
     if isinstance(data, Mapping) and "study" in data:
         raise ConfigError(f"{key}: expected a vehicle file; {path!r} is a study config (it has 'study')")
@@ -126,7 +133,9 @@ def fleet_members(fleet, where="config") -> list[FleetMember]:
     for key, path in _entries(fleet["vehicles"]):
         name = _vehicle_name(key, path)
         stem = Path(path).stem
-        member = FleetMember(path, name, f"{fleet['name']}_{stem}", re.sub(r"\W", "_", stem))
+        prefix = re.sub(r"\W", "_", stem)
+        prefix = f"v{prefix}" if prefix[0].isdigit() else prefix  # a rule name starts with a letter
+        member = FleetMember(path, name, f"{fleet['name']}_{stem}", prefix)
         for what, value in (("name", name), ("study name", member.study), ("module name", member.prefix)):
             if (what, value) in seen:
                 raise ConfigError(

@@ -43,6 +43,15 @@ def test_members_of_a_list_get_a_study_each(in_root):
     assert members[1].name.startswith("Passenger car")
 
 
+def test_rule_prefixes_are_identifiers_and_module_names_shadow_no_global(in_root, tmp_path):
+    files = [_vehicle_copy(tmp_path, PAPER, "2cv.yaml"), _vehicle_copy(tmp_path, CAR, "config.yaml")]
+    members = fleet_members({"name": "f", "vehicles": files})
+    assert [(m.study, m.prefix, m.module) for m in members] == [
+        ("f_2cv", "v2cv", "vehicle_v2cv"),
+        ("f_config", "config", "vehicle_config"),  # not "config": the Snakefile's config stays
+    ]
+
+
 def test_a_folder_is_its_vehicle_files_in_name_order(in_root):
     members = fleet_members({"name": "f", "vehicles": "config/vehicles"})
     assert [m.vehicle for m in members] == [PAPER, CAR]
@@ -167,7 +176,7 @@ def test_the_single_vehicle_dag_is_unchanged_and_is_a_fleet_members(tmp_path):
     }
     study = {rule: n for rule, n in default.items() if rule != "all"}  # the fleet's all asks for its files
     assert member == study  # the module is the study workflow, rule for rule
-    assert set(fleet) - {f"lajqi2012_{rule}" for rule in study} == {"all", "fleet_summary", "fleet_figures"}
+    assert set(fleet) - {f"lajqi2012_{rule}" for rule in study} == {"all", "compare_fleet", "draw_fleet"}
 
 
 def test_a_bad_fleet_stops_snakemake_before_any_job(tmp_path):

@@ -21,7 +21,7 @@ FLEET_R = f"{qvm.fleet.FLEET_DIR}/{FLEET}"
 FLEET_LOGS = f"logs/fleets/{FLEET}"
 
 for member in FLEET_MEMBERS:
-    member_module = member.prefix
+    member_module = member.module
     member_rules = f"{member.prefix}_"
 
     module:
@@ -35,7 +35,7 @@ for member in FLEET_MEMBERS:
 
 
 # each vehicle's study as its module set it up: its globals (R, TIRES, tracking_start, ...)
-FLEET_STUDIES = [globals()[member.prefix] for member in FLEET_MEMBERS]
+FLEET_STUDIES = [globals()[member.module] for member in FLEET_MEMBERS]
 FLEET_TIRES = FLEET_STUDIES[0].TIRES  # one config for all: the same tyre models
 try:
     for member, study in zip(FLEET_MEMBERS, FLEET_STUDIES):
@@ -68,7 +68,7 @@ FLEET_PARAMS = [
 ]
 
 
-rule fleet_summary:
+rule compare_fleet:
     input:
         metrics=FLEET_INPUTS["metrics.parquet"],
         indices=FLEET_INPUTS["sobol/indices.parquet"],
@@ -86,7 +86,7 @@ rule fleet_summary:
         "../scripts/fleet_summary.py"
 
 
-rule fleet_figures:
+rule draw_fleet:
     input:
         indices=FLEET_INPUTS["sobol/indices.parquet"],
         sobol_metrics=FLEET_INPUTS["sobol/metrics.parquet"],
