@@ -13,4 +13,6 @@ sobol:
   timeseries_rate_hz: 50
   moment_free: true      # delta and PAWN: opt-in for users (slow at full N), exercised here
   delta_resamples: 10
+  exceedance: [{metric: contact_loss_s, threshold: 0.1}]   # indicator indices, exercised here
+screening: {morris: {trajectories: 4}}   # Morris screening, off by default, exercised here
 figures: {dpi: 60}

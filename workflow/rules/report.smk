@@ -139,6 +139,9 @@ rule summary:
         sobol_metrics=f"{R}/sobol/metrics.parquet",
         convergence=f"{R}/sobol/convergence.parquet",
         moment_free=f"{R}/sobol/indices_moment_free.parquet" if MOMENT_FREE else [],
+        morris=f"{R}/screening/morris.parquet" if MORRIS["trajectories"] else [],
+        exceedance=f"{R}/sobol/exceedance.parquet" if EXCEEDANCE else [],
+        exceedance_indices=f"{R}/sobol/indices_exceedance.parquet" if EXCEEDANCE else [],
     output:
         summary=report(
             f"{R}/summary.md", caption="../report/summary.rst", category="0 Summary"

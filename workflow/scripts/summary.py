@@ -13,4 +13,7 @@ write_summary(
     sobol_metrics_path=snakemake.input.sobol_metrics,  # noqa: F821
     convergence_path=snakemake.input.convergence,  # noqa: F821
     moment_free_path=snakemake.input.moment_free or None,  # noqa: F821 ([] unless sobol.moment_free)
+    morris_path=snakemake.input.morris or None,  # noqa: F821 ([] unless screening.morris.trajectories)
+    exceedance_path=snakemake.input.exceedance or None,  # noqa: F821 ([] unless sobol.exceedance)
+    exceedance_indices_path=snakemake.input.exceedance_indices or None,  # noqa: F821
 )
