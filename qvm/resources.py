@@ -1,4 +1,4 @@
-"""What one Sobol chunk job holds and asks for: its batches, its memory and its run time.
+"""What one Sobol chunk job holds and asks for, and what a whole study stores on disk.
 
 One model serves the job and the scheduler. :func:`series_batch_runs` sizes the batch of runs
 that a chunk job simulates and writes at once, so that its time series stay within
@@ -7,7 +7,11 @@ that a chunk job simulates and writes at once, so that its time series stay with
 "Scaling out"). Both count the time series with the one constant
 :data:`SERIES_BYTES_PER_POINT`.
 
-The constants are calibrated on the true peak RSS and wall time of real ``sobol_chunk`` jobs
+:func:`study_bytes` estimates the bytes a study stores from its config alone, so that the
+workflow can refuse a study that would not fit before any job runs (``workflow/rules/disk.smk``);
+its constants are calibrated on ``du`` of the default study's results.
+
+The memory and run time constants are calibrated on the true peak RSS and wall time of real ``sobol_chunk`` jobs
 (``benchmarks/slurm/calibrate_chunk_memory.py``; rerun it after changing the solver or the
 store). The Snakefile imports this module, so it must not import numba.
 """
@@ -15,20 +19,28 @@ store). The Snakefile imports this module, so it must not import numba.
 from __future__ import annotations
 
 import math
+import shutil
+from pathlib import Path
+from typing import NamedTuple
 
+from .columns import CHANNEL_UNITS, METRIC_NAMES
 from .config import decimation
 from .parameters import PARAMETER_NAMES
-from .sensitivity import n_sobol_samples
+from .sensitivity import LEVELS, n_sobol_samples
 from .solve.layout import LANES  # the kernel's lane count, without numba
 
 __all__ = [
     "SERIES_BATCH_BYTES",
     "SERIES_BYTES_PER_POINT",
+    "SERIES_VALUE_BYTES",
+    "StudyBytes",
     "chunk_count",
+    "disk_check",
     "stored_points",
     "series_batch_runs",
     "sobol_chunk_peak_mb",
     "sobol_chunk_resources",
+    "study_bytes",
 ]
 
 SERIES_BATCH_BYTES = 96e6  # [B] time series held at once by a Sobol chunk job, whatever its size
@@ -45,6 +57,25 @@ MEMORY_STEP_MB = 256  # [MB] requests are whole steps of this
 RUNTIME_MARGIN = 10  # requested / estimated kernel time
 STARTUP_MIN = 2  # [min] start-up and, on a fresh checkout, the numba JIT compilation (~1 min)
 MIN_RUNTIME_MIN = 10  # [min] the least run time requested
+
+# On disk, calibrated on `du -sb` of results/lajqi2012 (the default study, 1.08 GB): its 443e6
+# stored series values take 1051.5 MB, 2.37 B each, from 1.78 B at 10 km/h (the vehicle at rest
+# until the first bump, which compresses) to 2.73 B at 40 km/h (its densest part, +15 %)
+SERIES_VALUE_BYTES = 2.37  # [B] per (run, stored point, channel) of the Sobol series, float32 + LZ4
+TABLE_VALUE_BYTES = 4.46  # [B] per float64 value of the other tables (20.2 MB for 4.52e6 values)
+FIGURE_BYTES = 231e3  # [B] per PNG figure at FIGURE_DPI (4.16 MB for 18 figures)
+FIGURE_DPI = 120  # [dots per inch] of the calibration: a figure's bytes grow as the dpi squared
+FIXED_BYTES = 0.3e6  # [B] summary, HTML tables, run records, indices of the metrics
+# figures of every study (fig05-fig14, the speeds figure) and per tyre model: indices, S2 and
+# convergence, plus the time-resolved indices when series are stored (workflow/rules/report.smk)
+FIGURES_PER_STUDY, FIGURES_PER_TIRE = 10, 3
+RIDE_FIGURES = 4  # figures of the ride stage when ride.classes is set (workflow/rules/ride.smk)
+# refuse a study whose estimate times this exceeds the free space: the densest series measured
+# (40 km/h) take 15 % more than the calibrated mean
+FREE_SPACE_MARGIN = 1.2
+# the config keys that set a study's size, named by a refusal
+SIZE_KEYS = ("sobol.n_base", "sobol.timeseries_rate_hz", "simulation.duration", "speeds_kmh", "tire_models")
+INDEX_COLUMNS = 4  # S1, S1_conf, ST, ST_conf per time, channel and parameter
 
 
 def _n_samples(sobol: dict) -> int:
@@ -114,3 +145,117 @@ def sobol_chunk_resources(config: dict, attempt: int = 1) -> dict:
     mem_mb = MEMORY_STEP_MB * math.ceil(MEMORY_MARGIN * sobol_chunk_peak_mb(config) / MEMORY_STEP_MB)
     runtime = max(MIN_RUNTIME_MIN, math.ceil(STARTUP_MIN + RUNTIME_MARGIN * seconds / 60))
     return {"mem_mb": mem_mb * attempt, "runtime": runtime * attempt}
+
+
+class StudyBytes(NamedTuple):
+    """Estimated bytes a study stores under ``results/<study>/`` [B], by kind."""
+
+    series: float  # the Sobol time series, sobol/timeseries/
+    tables: float  # every other Parquet table
+    figures: float  # the PNG figures and the fixed small files
+
+    @property
+    def total(self) -> float:
+        return self.series + self.tables + self.figures
+
+
+def _sobol_runs(config: dict) -> int:
+    return _n_samples(config["sobol"]) * len(config["speeds_kmh"]) * len(config["tire_models"])
+
+
+def _table_values(config: dict, points: int) -> int:
+    """float64 values of the tables other than the Sobol series: full-rate series of the
+    verification, speeds and OAT stages; per-run metrics (chunk parts and gathered); samples;
+    time-resolved indices; the ride stage's per-evaluation rows."""
+    simulation, sobol, ride = config["simulation"], config["sobol"], config["ride"]
+    runs = len(config["speeds_kmh"]) * len(config["tire_models"]) + len(LEVELS) * len(PARAMETER_NAMES)
+    verification_points = round(config["verification"]["duration"] / simulation["dt"]) + 1
+    full_rate = (2 * verification_points + runs * (_steps(simulation) + 1)) * len(CHANNEL_UNITS)
+    metrics = 2 * _sobol_runs(config) * len(METRIC_NAMES) + _n_samples(sobol) * len(PARAMETER_NAMES)
+    cases = len(config["speeds_kmh"]) * len(config["tire_models"])
+    in_time = points * cases * len(sobol["time_channels"]) * len(PARAMETER_NAMES) * INDEX_COLUMNS
+    ride_rows = (
+        n_sobol_samples(ride["n_base"], len(PARAMETER_NAMES), False)
+        * len(ride["classes"])
+        * len(ride["speeds_kmh"])
+        if ride.get("classes")
+        else 0
+    )
+    return full_rate + metrics + in_time + ride_rows * (len(PARAMETER_NAMES) + len(ride.get("metrics", ())))
+
+
+def study_bytes(config: dict) -> StudyBytes:
+    """Bytes a study stores under ``results/<study>/``, estimated from its config [B].
+
+    The Sobol series dominate: runs (samples x speeds x tyre models) x stored points
+    (:func:`stored_points`) x channels x :data:`SERIES_VALUE_BYTES`. The other tables count
+    their float64 values at :data:`TABLE_VALUE_BYTES`; the figures :data:`FIGURE_BYTES` each,
+    scaled by the dpi squared. Calibrated on the default study (see the constants); the tiny
+    test study is within 25 % (tests/test_resources.py).
+
+    Parameters
+    ----------
+    config : dict
+        The validated study config (defaults filled in).
+    """
+    points = stored_points(config["simulation"], decimation(config))
+    series = _sobol_runs(config) * points * (len(CHANNEL_UNITS) - 1) * SERIES_VALUE_BYTES  # t: in the factor
+    n_figures = FIGURES_PER_STUDY + (FIGURES_PER_TIRE + (points > 0)) * len(config["tire_models"])
+    n_figures += RIDE_FIGURES if config["ride"].get("classes") else 0
+    figures = n_figures * FIGURE_BYTES * (config["figures"]["dpi"] / FIGURE_DPI) ** 2 + FIXED_BYTES
+    return StudyBytes(series, _table_values(config, points) * TABLE_VALUE_BYTES, figures)
+
+
+def _bytes_in(folder: Path) -> int:
+    """Bytes of the files already under ``folder`` (0 when it does not exist)."""
+    return sum(f.stat().st_size for f in folder.rglob("*") if f.is_file()) if folder.is_dir() else 0
+
+
+def _free_bytes(folder: Path) -> int:
+    """Free bytes of the file system that holds ``folder``, or its nearest existing parent."""
+    folder = folder.absolute()
+    while not folder.exists():
+        folder = folder.parent
+    return shutil.disk_usage(folder).free
+
+
+def _gb(size: float) -> str:
+    gb = size / 1e9
+    return f"{gb:,.1f} GB" if gb >= 1 else f"{gb:.2g} GB"
+
+
+def disk_check(config: dict, folder) -> tuple[str, str | None]:
+    """The study's estimated size, and a refusal when it would not fit in ``folder``'s disk.
+
+    Parameters
+    ----------
+    config : dict
+        The validated study config (defaults filled in).
+    folder : path-like
+        The study's results folder, ``results/<study>``: the bytes already in it count as
+        written (a rerun of a complete study needs no space).
+
+    Returns
+    -------
+    line : str
+        "study <name>: about X GB stored (Y GB of Sobol series), largest job ~Z MB".
+    refusal : str or None
+        Why the study does not fit, naming :data:`SIZE_KEYS`; None when
+        :data:`FREE_SPACE_MARGIN` times the bytes still to write fit in the free space.
+    """
+    size = study_bytes(config)
+    line = (
+        f"study {config['study']}: about {_gb(size.total)} stored "
+        f"({_gb(size.series)} of Sobol series), largest job ~{sobol_chunk_peak_mb(config):.0f} MB"
+    )
+    folder = Path(folder)
+    needed = FREE_SPACE_MARGIN * max(size.total - _bytes_in(folder), 0)
+    free = _free_bytes(folder)
+    if needed <= free:
+        return line, None
+    return line, (
+        f"results/{config['study']} needs about {_gb(needed)} more (the estimate of "
+        f"qvm.resources.study_bytes times {FREE_SPACE_MARGIN}) but its disk has {_gb(free)} free. "
+        f"The size is set by {', '.join(SIZE_KEYS)}: store the Sobol series at a lower rate or not at "
+        "all (--config 'sobol={timeseries_rate_hz: 0}'), or lower sobol.n_base, or free space."
+    )

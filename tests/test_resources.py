@@ -1,6 +1,7 @@
 """The resource model of a Sobol chunk job (qvm.resources): its batches and its requests."""
 
 import ast
+import collections
 import copy
 import itertools
 import math
@@ -110,3 +111,49 @@ def test_the_resource_model_imports_without_numba():
     code = "import sys, qvm.resources; print('numba' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_a_study_too_large_for_the_free_space_is_refused_naming_its_keys(paper_config, tmp_path, monkeypatch):
+    free = resources.study_bytes(paper_config).total  # fits, but not with the margin
+    monkeypatch.setattr(resources.shutil, "disk_usage", lambda path: shutil_usage(free))
+    line, refusal = resources.disk_check(paper_config, tmp_path / "results" / "lajqi2012")
+    assert line == "study lajqi2012: about 1.1 GB stored (1.1 GB of Sobol series), largest job ~375 MB"
+    assert refusal is not None
+    assert all(key in refusal for key in resources.SIZE_KEYS) and "timeseries_rate_hz: 0" in refusal
+
+
+def test_the_bytes_already_in_the_results_folder_count_as_written(paper_config, tmp_path, monkeypatch):
+    # a rerun of a complete study: its files are there, and the disk is full
+    monkeypatch.setattr(resources.shutil, "disk_usage", lambda path: shutil_usage(0))
+    folder = tmp_path / "lajqi2012"
+    (folder / "sobol").mkdir(parents=True)
+    with open(folder / "sobol" / "part.parquet", "wb") as out:
+        out.truncate(math.ceil(resources.study_bytes(paper_config).total))  # sparse: no real disk use
+    assert resources.disk_check(paper_config, folder)[1] is None
+
+
+def shutil_usage(free):
+    """What shutil.disk_usage returns, for a disk with ``free`` bytes free."""
+    return collections.namedtuple("usage", "total used free")(10**15, 10**15 - free, free)
+
+
+def test_the_series_dominate_and_scale_with_n_base_and_rate(paper_config):
+    size = resources.study_bytes(paper_config)
+    assert size.series > 0.95 * size.total  # the issue's ~1 GB default
+    assert resources.study_bytes(_with(paper_config, rate=0)).series == 0
+    bigger = copy.deepcopy(paper_config)
+    bigger["sobol"]["n_base"] = 16384  # 17 GB in the issue
+    assert resources.study_bytes(bigger).series == pytest.approx(16 * size.series, rel=1e-12)
+    assert 16e9 < resources.study_bytes(bigger).total < 18e9
+
+
+@pytest.mark.slow
+def test_the_series_estimate_matches_the_stored_series_of_the_tiny_study(tmp_path_factory, monkeypatch):
+    from workflow_helpers import STUDY, study_run
+
+    results = study_run(tmp_path_factory)
+    stored = sum(f.stat().st_size for f in (results / "sobol" / "timeseries").rglob("*.parquet"))
+    monkeypatch.chdir(results.parents[1])  # the vehicle path is relative to the project
+    estimate = resources.study_bytes(load_config(f"{STUDY}.yaml")).series
+    # calibrated on the default study, whose parts spread from -25 % (10 km/h) to +15 % (40 km/h)
+    assert estimate == pytest.approx(stored, rel=0.25)
