@@ -33,6 +33,7 @@ if config.get("fleet"):
 else:
 
     include: "workflow/rules/common.smk"
+    include: "workflow/rules/disk.smk"
     include: "workflow/rules/verification.smk"
     include: "workflow/rules/speeds.smk"
     include: "workflow/rules/oat.smk"
