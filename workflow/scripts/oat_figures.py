@@ -1,9 +1,9 @@
-# Figs 12-14: qvm.report.draw_oat_figures.
+# Figs 12-14: qvm.figures.draw_oat_figures.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.report import draw_oat_figures  # noqa: E402
+from qvm.figures import draw_oat_figures  # noqa: E402
 
 draw_oat_figures(
     snakemake.input.series,  # noqa: F821

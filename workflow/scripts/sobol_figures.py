@@ -1,9 +1,9 @@
-# Sobol index charts: qvm.report.draw_sobol_figures.
+# Sobol index charts: qvm.figures.draw_sobol_figures.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.report import draw_sobol_figures  # noqa: E402
+from qvm.figures import draw_sobol_figures  # noqa: E402
 
 draw_sobol_figures(
     snakemake.input.indices,  # noqa: F821

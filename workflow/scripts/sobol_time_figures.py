@@ -1,9 +1,9 @@
-# Time-resolved Sobol indices over the channels' variance: qvm.report.draw_time_index_figure.
+# Time-resolved Sobol indices over the channels' variance: qvm.figures.draw_time_index_figure.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.report import draw_time_index_figure  # noqa: E402
+from qvm.figures import draw_time_index_figure  # noqa: E402
 
 draw_time_index_figure(
     snakemake.input.time,  # noqa: F821

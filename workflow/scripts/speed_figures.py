@@ -1,9 +1,9 @@
-# Figs 8-11: qvm.report.draw_speed_figures.
+# Figs 8-11: qvm.figures.draw_speed_figures.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.report import draw_speed_figures  # noqa: E402
+from qvm.figures import draw_speed_figures  # noqa: E402
 
 draw_speed_figures(
     snakemake.params.vehicle,  # noqa: F821

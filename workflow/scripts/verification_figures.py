@@ -1,9 +1,9 @@
-# Figs 5-6: qvm.report.draw_verification_figures.
+# Figs 5-6: qvm.figures.draw_verification_figures.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.report import draw_verification_figures  # noqa: E402
+from qvm.figures import draw_verification_figures  # noqa: E402
 
 draw_verification_figures(
     snakemake.input.series,  # noqa: F821
