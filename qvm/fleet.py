@@ -192,7 +192,8 @@ def fleet_indices(indices: Mapping[str, pd.DataFrame], sobol_metrics: Mapping[st
     frames = [frame.assign(vehicle=name) for name, frame in indices.items()]
     flagged: dict = {}
     for name, frame in sobol_metrics.items():
-        for case, reason in _flagged(degenerate_metrics(frame)).items():
+        ranked = list(dict.fromkeys(indices[name]["metric"]))  # the metrics with indices, not every column
+        for case, reason in _flagged(degenerate_metrics(frame, ranked)).items():
             flagged.setdefault(case, []).append(f"{name}: {reason}")
     return pd.concat(frames, ignore_index=True), {case: "; ".join(r) for case, r in flagged.items()}
 
