@@ -139,6 +139,47 @@ def test_largest_changes_leave_degenerate_cases_out():
     assert largest_changes(_indices([0.9, 0.3], [0.1, 0.35]), flagged).empty
 
 
+def test_the_fleet_figure_draws_each_vehicles_st_and_greys_a_degenerate_panel(tmp_path, monkeypatch):
+    import matplotlib.pyplot as plt
+
+    from qvm.plots import fleet_st_figure
+
+    three = pd.concat(
+        [
+            _indices([0.9, 0.3], [0.1, 0.35]),
+            _indices([0.5, 0.2], [0.0, 0.0]).query("vehicle == 'a'").assign(vehicle="c"),
+        ],
+        ignore_index=True,
+    )
+    three = pd.concat([three, three.assign(metric="max_travel")], ignore_index=True)
+    figures = []
+    monkeypatch.setattr(plt, "close", figures.append)  # keep the figure to read what was drawn
+    flagged = {("linear", "max_travel", 20.0): "b: 0 m in every run"}
+    path = fleet_st_figure(three, tmp_path / "st.png", tire="linear", title="t", dpi=40, degenerate=flagged)
+    assert path.stat().st_size > 0
+    drawn, grey = figures[0].axes[0], figures[0].axes[1]
+    heights = [patch.get_height() for patch in drawn.patches]  # vehicle by vehicle, k_s..m_u each
+    expected = [
+        0.9,
+        0.3,
+        np.nan,
+        np.nan,
+        np.nan,
+        0.1,
+        0.35,
+        np.nan,
+        np.nan,
+        np.nan,
+        0.5,
+        0.2,
+        np.nan,
+        np.nan,
+        np.nan,
+    ]
+    np.testing.assert_allclose(heights, expected, atol=1e-12)  # the values given, drawn; no ST: no bar
+    assert not grey.patches and "b: 0 m in every run" in grey.texts[0].get_text()
+
+
 # --- through Snakemake ----------------------------------------------------------------------
 
 
