@@ -17,6 +17,7 @@ __all__ = [
     "draw_time_index_figure",
 ]
 
+
 def draw_verification_figures(series_path, fig05, fig06, dpi=120, amplitude=0.1, omega=2.0):
     """Figs 5-6: displacements and velocities of the verification stage, on the sine input
     z_r = ``amplitude`` [m] sin(``omega`` [rad/s] t)."""
