@@ -215,14 +215,23 @@ def test_the_vehicle_schemas_units_are_the_parameter_units():
         assert defs[name]["description"].endswith(f"[{PARAMETER_UNITS[name]}]")
 
 
+# a section whose absence is its default: without `fleet` the config is one study (qvm.fleet), and
+# a default filled in would put a fleet key into every study's resolved config and manifest
+ABSENT_MEANS_OFF = {"fleet"}
+
+
 def test_every_config_key_but_study_and_vehicle_has_a_type_a_description_and_a_default():
     schema = schemas.load("config")
     assert schema["required"] == ["study", "vehicle"]
     for key, sub in schema["properties"].items():
         assert "type" in sub and sub.get("description"), key
-        assert ("default" in sub) == (key not in schema["required"]), key
+        assert ("default" in sub) == (key not in schema["required"] and key not in ABSENT_MEANS_OFF), key
         for inner, leaf in sub.get("properties", {}).items():
-            assert "type" in leaf and leaf.get("description") and "default" in leaf, f"{key}.{inner}"
+            alternatives = leaf.get("oneOf", [])
+            typed = "type" in leaf or (bool(alternatives) and all("type" in one for one in alternatives))
+            assert typed and leaf.get("description"), f"{key}.{inner}"  # a type, or a type per alternative
+            # a key the section requires has no default; every other one has
+            assert ("default" in leaf) != (inner in sub.get("required", [])), f"{key}.{inner}"
 
 
 def test_a_mapping_is_not_modified_by_validation():
