@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import warnings
 
@@ -287,6 +288,10 @@ def main(argv=None) -> int:
         warnings.showwarning = lambda message, *_: warn(args.command, message)
         try:
             return args.func(args)
+        except BrokenPipeError:  # the reader left (`qvm check ... | head`): not an error of ours
+            # Python would still try to flush stdout at exit and complain: point it at devnull
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 0
         except (VehicleFileError, RoadError, ValueError, KeyError, OSError) as exc:
             print(f"qvm {args.command}: error: {exc}", file=sys.stderr)
             return 2

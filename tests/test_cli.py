@@ -372,3 +372,19 @@ def test_check_applies_the_ride_stage_rules(repo_root, tmp_path, monkeypatch, ca
     monkeypatch.chdir(tmp_path)
     assert main(["check", str(repo_root / "config" / "config.yaml"), str(study)]) == 2
     assert "key 'ride.n_base' = 100 must be a power of two" in capsys.readouterr().err
+
+
+def test_a_reader_that_leaves_early_is_not_an_error(repo_root):
+    # `qvm check ... | head -1`: the reader has gone when qvm writes; a pipe whose read end is
+    # already closed makes that certain. No "Broken pipe" error, no traceback, exit 0.
+    script = f"import sys; from qvm.cli import main; sys.exit(main(['check', {str(repo_root / 'config' / 'config.yaml')!r}]))"
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        done = subprocess.run(
+            [sys.executable, "-c", script], stdout=write_end, stderr=subprocess.PIPE, text=True, timeout=60
+        )
+    finally:
+        os.close(write_end)
+    assert done.stderr == ""
+    assert done.returncode == 0
