@@ -6,7 +6,7 @@ matplotlib is imported by the jobs that draw only, inside each function.
 from __future__ import annotations
 
 from .parameters import load_vehicle
-from .report import PAPER_TYRE, _flagged, degenerate_metrics
+from .report import PAPER_TYRE, degenerate_metrics, flagged_cases
 from .store import read_table
 
 __all__ = [
@@ -93,7 +93,7 @@ def draw_sobol_figures(
     degenerate = {}
     if sobol_metrics_path is not None:
         flagged = degenerate_metrics(rows(sobol_metrics_path), list(dict.fromkeys(indices["metric"])))
-        degenerate = {(m, v): reason for (_, m, v), reason in _flagged(flagged).items()}
+        degenerate = {(m, v): reason for (_, m, v), reason in flagged_cases(flagged).items()}
     title = f"{title}, {tire} tyre"
     style = dict(title=title, dpi=dpi, degenerate=degenerate)
     plots.sobol_indices_figure(indices, out["indices"], **style)

@@ -24,7 +24,7 @@ from . import schemas
 from .columns import METRIC_UNITS
 from .config import ConfigError
 from .parameters import VehicleFileError, load_vehicle, read_yaml
-from .report import _flagged, _render, degenerate_metrics, format_metric, tire_order
+from .report import degenerate_metrics, flagged_cases, format_metric, render_template, tire_order
 from .store import read_table
 
 __all__ = [
@@ -193,7 +193,7 @@ def fleet_indices(indices: Mapping[str, pd.DataFrame], sobol_metrics: Mapping[st
     flagged: dict = {}
     for name, frame in sobol_metrics.items():
         ranked = list(dict.fromkeys(indices[name]["metric"]))  # the metrics with indices, not every column
-        for case, reason in _flagged(degenerate_metrics(frame, ranked)).items():
+        for case, reason in flagged_cases(degenerate_metrics(frame, ranked)).items():
             flagged.setdefault(case, []).append(f"{name}: {reason}")
     return pd.concat(frames, ignore_index=True), {case: "; ".join(r) for case, r in flagged.items()}
 
@@ -308,7 +308,7 @@ def write_fleet_summary(
     """
     names = [m["label"] for m in members]
     table, flagged = _read_indices(members, indices, sobol_metrics)
-    _render(
+    render_template(
         "fleet_summary.md.j2",
         out_md,
         fleet=fleet,

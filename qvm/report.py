@@ -30,6 +30,8 @@ __all__ = [
     "tire_order",
     "degenerate_metrics",
     "decision_grade_n",
+    "flagged_cases",
+    "render_template",
     "write_summary",
     "write_index_tables",
 ]
@@ -150,7 +152,7 @@ def degenerate_metrics(sobol_metrics: pd.DataFrame, metrics=None) -> pd.DataFram
     return pd.DataFrame(rows, columns=columns)
 
 
-def _flagged(degenerate: pd.DataFrame | None) -> dict:
+def flagged_cases(degenerate: pd.DataFrame | None) -> dict:
     """Reason by (tire, metric, speed_kmh) of the degenerate cases."""
     if degenerate is None:
         return {}
@@ -182,7 +184,7 @@ def decision_grade_n(
         ``index`` (S1 or ST), ``half_width`` [-] and ``n_base`` (the N recommended), in the
         metrics' order of ``indices``.
     """
-    long = indices[_reasons(indices, _flagged(degenerate)) == ""].melt(
+    long = indices[_reasons(indices, flagged_cases(degenerate)) == ""].melt(
         id_vars=["tire", "speed_kmh", "metric", "parameter"],
         value_vars=["S1_conf", "ST_conf"],
         var_name="index",
@@ -207,7 +209,8 @@ def decision_grade_n(
     return pd.DataFrame(rows, columns=columns)
 
 
-def _render(template: str, out_path, **context):
+def render_template(template: str, out_path, **context):
+    """Fill a template of ``qvm/templates/`` with ``context`` and write it to ``out_path`` atomically."""
     with atomic_path(out_path) as tmp:
         tmp.write_text(_templates().get_template(template).render(**context))
 
@@ -371,14 +374,14 @@ def write_summary(
     degenerate = None
     if sobol_metrics is not None:
         degenerate = degenerate_metrics(sobol_metrics, list(dict.fromkeys(indices["metric"])))
-    flagged = _flagged(degenerate)
+    flagged = flagged_cases(degenerate)
     moment_free = read_table(moment_free_path) if moment_free_path is not None else None
     rankings = _rankings(indices, flagged, moment_free)
     convergence = read_table(convergence_path) if convergence_path is not None else None
     wide = indices[
         (_reasons(indices, flagged) == "") & ((indices["S1_conf"] > CI_FLAG) | (indices["ST_conf"] > CI_FLAG))
     ]
-    _render(
+    render_template(
         "summary.md.j2",
         out_path,
         name=spec.name,
@@ -444,8 +447,8 @@ def write_index_tables(indices_path, s2_path, out_html, sobol_metrics_path=None)
         degenerate = degenerate_metrics(
             read_table(sobol_metrics_path), list(dict.fromkeys(indices["metric"]))
         )
-    flagged = _flagged(degenerate)
-    _render(
+    flagged = flagged_cases(degenerate)
+    render_template(
         "indices.html.j2",
         out_html,
         first=_html_table(indices, flagged),

@@ -16,10 +16,10 @@ from .columns import METRIC_DESCRIPTIONS, RIDE_METRIC_DESCRIPTIONS, STATIONARY_M
 from .comfort import wk_magnitude
 from .model import frequency_response, modes
 from .parameters import load_vehicle
-from .report import _templates
+from .report import render_template
 from .ride_study import TIME_DOMAIN_METRICS, ride_road
 from .spectral import settling_time
-from .store import atomic_path, read_table
+from .store import read_table
 
 __all__ = ["BUMP_COUNTERPARTS", "TIE_TOLERANCE", "road_psd", "write_ride_summary", "draw_ride_figures"]
 
@@ -143,8 +143,7 @@ def write_ride_summary(
         stationary=[(m, descriptions[m]) for m in TIME_DOMAIN_METRICS if m in STATIONARY_METRIC_NAMES],
         transient=[(m, descriptions[m]) for m in TIME_DOMAIN_METRICS if m not in STATIONARY_METRIC_NAMES],
     )
-    with atomic_path(out_path) as tmp:
-        tmp.write_text(_templates().get_template("ride_summary.md.j2").render(**context))
+    render_template("ride_summary.md.j2", out_path, **context)
 
 
 def road_psd(road):

@@ -7,7 +7,7 @@ from matplotlib import colormaps
 
 from ..parameters import PARAMETER_NAMES
 from . import layout
-from .sobol import DEGENERATE_FACE, _degenerate_note, _note
+from .sobol import DEGENERATE_FACE, degenerate_note, panel_note
 
 __all__ = ["fleet_st_figure"]
 
@@ -70,7 +70,7 @@ def fleet_st_figure(indices, path, *, tire, title, dpi=120, degenerate=None):
             reason = degenerate.get((tire, metric, speed))
             if reason:
                 ax.set_facecolor(DEGENERATE_FACE)
-                _note(ax, _degenerate_note(reason.split("; ")))
+                panel_note(ax, degenerate_note(reason.split("; ")))
                 ax.set_xticks(np.arange(len(PARAMETER_NAMES)), PARAMETER_NAMES, fontsize=8)
                 ax.set_xlim(-0.6, len(PARAMETER_NAMES) - 0.4)  # as the bars of the other panels
             else:

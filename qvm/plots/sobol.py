@@ -23,18 +23,25 @@ from ..parameters import PARAMETER_NAMES
 from . import layout
 from .artists import bars, cell_labels, error_bar_segments, grid_lines
 
-__all__ = ["sobol_indices_figure", "sobol_s2_figure", "sobol_convergence_figure", "st_comparison_figure"]
+__all__ = [
+    "sobol_indices_figure",
+    "sobol_s2_figure",
+    "sobol_convergence_figure",
+    "st_comparison_figure",
+    "panel_note",
+    "degenerate_note",
+]
 
 DEGENERATE_FACE = "0.93"  # background of a panel whose metric is degenerate: light grey
 NOTE_HEADROOM = 0.3  # share of a bar panel's height kept free above the bars for its note
 
 
-def _note(ax, text, *, y=0.5, va="center"):
+def panel_note(ax, text, *, y=0.5, va="center"):
     """A note in a panel, in axes coordinates, centred horizontally."""
     ax.text(0.5, y, text, ha="center", va=va, transform=ax.transAxes, fontsize=7.5, color="0.25")
 
 
-def _degenerate_note(reasons: list[str]) -> str:
+def degenerate_note(reasons: list[str]) -> str:
     return "degenerate, not drawn:\n" + "\n".join(reasons)
 
 
@@ -110,13 +117,13 @@ def sobol_indices_figure(indices, path, *, title, dpi=120, degenerate=None):
 def _mark_degenerate_speeds(ax, flagged: dict, every: bool):
     """The note on an index panel whose bars of some speeds (``flagged``: reason by speed [km/h])
     were left out; with ``every`` speed left out, the panel is greyed and has no y scale."""
-    note = _degenerate_note([f"{speed:g} km/h: {reason}" for speed, reason in flagged.items()])
+    note = degenerate_note([f"{speed:g} km/h: {reason}" for speed, reason in flagged.items()])
     if every:
         ax.set_facecolor(DEGENERATE_FACE)
         ax.set_yticks([])
-        _note(ax, note)
+        panel_note(ax, note)
     else:  # at the top, in the headroom _index_bars kept free
-        _note(ax, note, y=0.97, va="top")
+        panel_note(ax, note, y=0.97, va="top")
 
 
 def _index_bars(ax, s, kinds, left, width, cap, headroom=0.0):
@@ -182,7 +189,7 @@ def sobol_convergence_figure(convergence, path, *, title, dpi=120, degenerate=No
             if reason:
                 g = g.iloc[:0]
                 ax.set_facecolor(DEGENERATE_FACE)
-                _note(ax, _degenerate_note([reason]))
+                panel_note(ax, degenerate_note([reason]))
             yticks = _convergence_ylim(ax, g)
             if reason:  # no scale to read
                 yticks = []
@@ -194,7 +201,7 @@ def sobol_convergence_figure(convergence, path, *, title, dpi=120, degenerate=No
                 ax.set_xticks([])
             grid_lines(ax, xticks, yticks, zero_line=not reason)
             if not reason and g["ST"].isna().all():
-                _note(ax, "undefined: the metric is\nconstant over the design")
+                panel_note(ax, "undefined: the metric is\nconstant over the design")
             _convergence_lines(ax, g, colors, cap)
             if r == 0:
                 ax.set_title(f"{speed:g} km/h", fontsize=10, y=1.0)
@@ -272,7 +279,7 @@ def _no_s2_figure(path, *, title, dpi):
     fig, axes = layout.panels(1, 1, panel=(5.0, 1.6), margins=(0.3, 0.6, 0.3, 0.3))
     ax = axes[0, 0]
     ax.set_axis_off()
-    _note(ax, "no second-order indices: the study ran with sobol.second_order: false")
+    panel_note(ax, "no second-order indices: the study ran with sobol.second_order: false")
     layout.suptitle(fig, title, fontsize=11)
     return layout.save(fig, path, dpi)
 
@@ -310,7 +317,7 @@ def sobol_s2_figure(indices_s2, path, *, title, dpi=120, degenerate=None):
             image = _s2_cells(ax, panels.get((metric, speed)), names, vmax)
             if (metric, speed) in degenerate:
                 ax.set_facecolor(DEGENERATE_FACE)
-                _note(ax, _degenerate_note([degenerate[(metric, speed)]]))
+                panel_note(ax, degenerate_note([degenerate[(metric, speed)]]))
             if r == 0:
                 ax.set_title(f"{speed:g} km/h", fontsize=10, y=1.0)
             if c == 0:
@@ -408,7 +415,7 @@ def st_comparison_figure(indices_a, indices_b, path, *, labels, title, dpi=120, 
             reason = degenerate.get((tire, metric, speed))
             if reason:
                 ax.set_facecolor(DEGENERATE_FACE)
-                _note(ax, _degenerate_note([reason]))
+                panel_note(ax, degenerate_note([reason]))
                 ax.set_xticks(np.arange(len(PARAMETER_NAMES)), PARAMETER_NAMES, fontsize=8)
                 ax.set_xlim(-0.6, len(PARAMETER_NAMES) - 0.4)  # as the bars of the other panels
             else:
