@@ -27,7 +27,6 @@ References
 from __future__ import annotations
 
 import numpy as np
-import scipy.integrate
 
 from .comfort import wk_magnitude, wk_zpk
 from .model import frequency_response, state_matrices, static_tire_load
@@ -126,6 +125,8 @@ def stationary_rms(params, road, speed_kmh, *, points_per_decade=POINTS_PER_DECA
         ``rms_body_acc`` [m/s^2], ``rms_weighted_body_acc`` a_w [m/s^2], ``rms_tire_force`` [N],
         ``dlc`` RMS(f_tire) / (g (m_s + m_u)) [-], ``rms_travel`` [m].
     """
+    from scipy.integrate import simpson  # on use: the Snakefile imports this module (0.3 s)
+
     p = as_batch(params)
     f = frequency_grid(road, speed_kmh, points_per_decade)
     signals = {
@@ -139,7 +140,7 @@ def stationary_rms(params, road, speed_kmh, *, points_per_decade=POINTS_PER_DECA
         chunk = slice(start, start + CHUNK_RUNS)
         psd = response_psd(p[chunk], road, speed_kmh, f)
         for name, signal in signals.items():
-            out[name][chunk] = np.sqrt(scipy.integrate.simpson(psd[signal] * f, x=np.log(f), axis=-1))
+            out[name][chunk] = np.sqrt(simpson(psd[signal] * f, x=np.log(f), axis=-1))
     out["dlc"] = out["rms_tire_force"] / static_tire_load(p)
     return {name: out[name] for name in STATIONARY_METRICS}
 
@@ -159,6 +160,8 @@ def rms_sampling_error(params, road, speed_kmh, duration, *, points_per_decade=P
         The relative standard deviation of ``rms_body_acc``, ``rms_weighted_body_acc``,
         ``rms_tire_force`` (also that of ``dlc``) and ``rms_travel``. [-]
     """
+    from scipy.integrate import simpson
+
     f = frequency_grid(road, speed_kmh, points_per_decade)
     psd = response_psd(params, road, speed_kmh, f)
     signals = {
@@ -169,8 +172,8 @@ def rms_sampling_error(params, road, speed_kmh, duration, *, points_per_decade=P
     }
     out = {}
     for name, signal in signals.items():
-        power = scipy.integrate.simpson(psd[signal] * f, x=np.log(f), axis=-1)
-        square = scipy.integrate.simpson(psd[signal] ** 2 * f, x=np.log(f), axis=-1)
+        power = simpson(psd[signal] * f, x=np.log(f), axis=-1)
+        square = simpson(psd[signal] ** 2 * f, x=np.log(f), axis=-1)
         out[name] = 0.5 * np.sqrt(square / duration) / power
     out["dlc"] = out["rms_tire_force"]
     return {name: out[name] for name in STATIONARY_METRICS}

@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.fft
 
 from .base import Road, RoadError, _is_number, _speed_ms
 
@@ -208,6 +207,8 @@ class ISO8608Road(Road):
         edges = np.concatenate([[lo], (k[1:] - 0.5) / self.length, [hi]])
         self.amplitude = np.sqrt(2 * self.spectrum.band_power(edges[:-1], edges[1:]))
         self.phase = np.random.default_rng(self.seed).uniform(0.0, 2 * np.pi, k.size)
+        import scipy.fft  # on use: a job that only reads the config needs no FFT (0.25 s to import)
+
         n_grid = scipy.fft.next_fast_len(int(np.ceil(SAMPLES_PER_WAVELENGTH * hi * self.length)), real=True)
         spectrum = np.zeros(n_grid // 2 + 1, dtype=complex)
         spectrum[k] = 0.5 * n_grid * self.amplitude * np.exp(1j * self.phase)
