@@ -107,11 +107,15 @@ def test_the_paper_study_asks_what_the_readme_says(paper_config):
     assert resources.chunk_count({**paper_config["sobol"], "chunk_size": 5000}) == 3
 
 
-def test_the_resource_model_imports_without_numba():
-    # the Snakefile imports it on every workflow start; numba belongs to the jobs that simulate
-    code = "import sys, qvm.resources; print('numba' in sys.modules)"
+def test_the_modules_the_snakefile_imports_leave_the_heavy_ones_to_the_jobs():
+    # the Snakefile imports these on every workflow start (workflow/rules/*.smk); numba belongs to
+    # the jobs that simulate, the FFT to those that build a random road, SALib to those that
+    # sample or analyse, the integrators to the spectral ride stage
+    modules = "qvm.config, qvm.config_sources, qvm.parameters, qvm.resources, qvm.study, qvm.ride_study"
+    heavy = ["numba", "scipy.fft", "scipy.integrate", "scipy.stats", "SALib", "matplotlib"]
+    code = f"import sys, {modules}; print([m for m in {heavy!r} if m in sys.modules])"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
+    assert out.stdout.strip() == "[]"
 
 
 def test_a_study_too_large_for_the_free_space_is_refused_naming_its_keys(paper_config, tmp_path, monkeypatch):
