@@ -235,16 +235,28 @@ def sobol_indices(
 def _point_estimates(Y, D, N, second_order, pairs):
     """S1, ST and S2 by SALib's estimators, as ``SALib.analyze.sobol.analyze`` computes them.
 
+    SALib's ``separate_output_values``, ``first_order``, ``total_order`` and ``second_order``,
+    written out: the same expressions on the same arrays, so the same numbers. Importing
+    ``SALib.analyze`` brings scipy.stats with it, over a second of start-up for a job that
+    needs neither; ``tests/test_sensitivity.py`` compares these estimates with SALib's analyze.
+
     Returns the estimates (shapes (D,), (D,), (pairs,)) and the standardised output split into
     A, B (N,), AB and BA (N, D; BA None without a second-order design).
     """
-    from SALib.analyze import sobol as salib_sobol  # SALib pulls in scipy.stats: import on use
-
     Y = (Y - Y.mean()) / Y.std()  # as SALib's analyze: its estimators expect a standardised output
-    A, B, AB, BA = salib_sobol.separate_output_values(Y, D, N, second_order)
-    s1 = np.array([salib_sobol.first_order(A, AB[:, j], B) for j in range(D)])
-    st = np.array([salib_sobol.total_order(A, AB[:, j], B) for j in range(D)])
-    s2 = np.array([salib_sobol.second_order(A, AB[:, j], AB[:, k], BA[:, j], B) for j, k in pairs])
+    Z = Y.reshape(N, 2 * D + 2 if second_order else D + 2)  # one row per base sample: A, AB_j, [BA_j,] B
+    A, B = Z[:, 0], Z[:, -1]
+    AB = np.ascontiguousarray(Z[:, 1 : D + 1])
+    BA = np.ascontiguousarray(Z[:, D + 1 : 2 * D + 1]) if second_order else None
+    y_var = np.var(np.concatenate([A, B]))
+    ok = y_var > np.finfo(float).eps  # SALib: zero where the variance vanishes
+
+    def ratio(numerator):
+        return numerator / y_var if ok else 0.0
+
+    s1 = np.array([ratio(np.mean(B * (AB[:, j] - A))) for j in range(D)])
+    st = np.array([ratio(0.5 * np.mean((A - AB[:, j]) ** 2)) for j in range(D)])
+    s2 = np.array([ratio(np.mean(BA[:, j] * AB[:, k] - A * B)) - s1[j] - s1[k] for j, k in pairs])
     return (s1, st, s2), (A, B, AB, BA)
 
 

@@ -201,7 +201,7 @@ def test_s1_st_without_s2_equal_the_full_analysis():
     full, _ = sobol_indices(ISHIGAMI, Ishigami.evaluate(X), num_resamples=40, seed=2)
     fast, second = sobol_indices(ISHIGAMI, Ishigami.evaluate(X), num_resamples=40, seed=2, with_s2=False)
     assert second.empty
-    # the point estimates are the same SALib calls on the same inputs: identical
+    # the point estimates are the same expressions on the same inputs: identical
     np.testing.assert_array_equal(fast[["S1", "ST"]].to_numpy(), full[["S1", "ST"]].to_numpy())
     # the intervals come from matrix products of different widths (without and with the S2 terms),
     # which a BLAS may block and sum differently: equal to the rounding of those sums
@@ -211,6 +211,22 @@ def test_s1_st_without_s2_equal_the_full_analysis():
         sobol_indices(ISHIGAMI, Ishigami.evaluate(X[: 128 * 5]), second_order=False, with_s2=True)
     with pytest.raises(ValueError, match="at least 2 bootstrap resamples"):
         sobol_indices(ISHIGAMI, Ishigami.evaluate(X), num_resamples=1)
+
+
+def test_the_analysis_needs_neither_salib_nor_scipy_stats():
+    # the analysis jobs would pay over a second of start-up to import them; the estimates equal
+    # SALib's (test_estimates_and_intervals_equal_salib)
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np; from qvm.sensitivity import sobol_indices; "
+        f"p = {G_PROBLEM!r}; y = np.random.default_rng(1).random(16 * 12); "
+        "sobol_indices(p, y, num_resamples=10); "
+        "print([m for m in ('SALib', 'scipy.stats') if m in sys.modules])"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
 
 
 @pytest.mark.parametrize("size", [0, 79, 81], ids=str)
