@@ -50,10 +50,8 @@ SOBOL_STAGE = {
     "sobol_chunk",
     "sobol_indices",
     "sobol_series_indices",  # the time-resolved indices of the stored series, one job per tyre
-    "sobol_series_tables",  # and their tables
     "sobol_figures",
     "sobol_time_figures",
-    "index_tables",
 }
 # what the reference parameters feed, and what the ranges feed (the Sobol design and the OAT)
 # (the paper's stages are one job, reading the whole vehicle file: workflow/rules/paper.smk;

@@ -322,7 +322,7 @@ def test_lint_is_clean():
 
 def test_time_resolved_tables_stacked_by_tyre_equal_one_analysis_of_every_tyre(study, config, tmp_path):
     # the workflow analyses each tyre model in a job of its own (sobol_series_indices[tire]) and
-    # stacks them (sobol_series_tables): the same tables as one analysis of all tyre models
+    # the summary job stacks them: the same tables as one analysis of all tyre models
     from qvm.sensitivity_stages import analyze_sobol_series
 
     r = results(study)

@@ -55,6 +55,8 @@ def each_tire(pattern):
 
 
 MOMENT_FREE = config["sobol"]["moment_free"]
+# stored Sobol series, and their time-resolved indices: none with sobol.timeseries_rate_hz 0
+SERIES = qvm.config.decimation(config) > 0
 # a grouped vehicle file has a smaller design: N (2G + 2) runs for G groups
 N_CHUNKS = qvm.resources.chunk_count(
     config["sobol"], qvm.resources.design_factors(config)
@@ -132,7 +134,7 @@ def all_outputs():
                 f"{R}/sobol/variance_time.parquet",
                 expand(f"{R}/figures/sobol_time_{{tire}}.png", tire=TIRES),
             ]
-            if qvm.config.decimation(config)
+            if SERIES
             else []
         ),
         f"{R}/summary.md",

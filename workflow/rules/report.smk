@@ -97,36 +97,37 @@ rule sobol_figures:
         f"{SCRIPTS}/sobol_figures.py"
 
 
-rule index_tables:
-    input:
-        indices=f"{R}/sobol/indices.parquet",
-        s2=f"{R}/sobol/indices_s2.parquet",
-        sobol_metrics=f"{R}/sobol/metrics.parquet",
-    output:
-        html=report(
-            f"{R}/tables/indices.html",
-            caption="../report/indices.rst",
-            category="4 Sobol",
-        ),
-    log:
-        f"{LOGS}/index_tables.log",
-    conda:
-        "../envs/qvm.yaml"
-    script:
-        f"{SCRIPTS}/index_tables.py"
-
-
 rule summary:
+    # the report's text and tables in one job, the last of the study: each of them reads a few
+    # small tables, in less time than a job takes to start
     input:
         vehicle=config["vehicle"],
         metrics=f"{R}/metrics.parquet",
         indices=f"{R}/sobol/indices.parquet",
+        s2=f"{R}/sobol/indices_s2.parquet",
         sobol_metrics=f"{R}/sobol/metrics.parquet",
         convergence=f"{R}/sobol/convergence.parquet",
         distributions=f"{R}/sobol/distributions.parquet",
+        # the time-resolved indices of each tyre model (sobol_series_indices), stacked here
+        time=(
+            each_tire(
+                f"{R}/parts/sobol/series_indices/tire={{tire}}/indices_time.parquet"
+            )
+            if SERIES
+            else []
+        ),
         aggregated=(
-            f"{R}/sobol/indices_aggregated.parquet"
-            if qvm.config.decimation(config)
+            each_tire(
+                f"{R}/parts/sobol/series_indices/tire={{tire}}/indices_aggregated.parquet"
+            )
+            if SERIES
+            else []
+        ),
+        variance=(
+            each_tire(
+                f"{R}/parts/sobol/series_indices/tire={{tire}}/variance_time.parquet"
+            )
+            if SERIES
             else []
         ),
         moment_free=f"{R}/sobol/indices_moment_free.parquet" if MOMENT_FREE else [],
@@ -137,6 +138,14 @@ rule summary:
         summary=report(
             f"{R}/summary.md", caption="../report/summary.rst", category="0 Summary"
         ),
+        html=report(
+            f"{R}/tables/indices.html",
+            caption="../report/indices.rst",
+            category="4 Sobol",
+        ),
+        time=f"{R}/sobol/indices_time.parquet" if SERIES else [],
+        aggregated=f"{R}/sobol/indices_aggregated.parquet" if SERIES else [],
+        variance=f"{R}/sobol/variance_time.parquet" if SERIES else [],
     log:
         f"{LOGS}/summary.log",
     conda:

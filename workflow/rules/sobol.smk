@@ -92,7 +92,7 @@ rule sobol_indices:
 
 rule sobol_series_indices:
     # one job per tyre model: the analysis is most of the study's work after the chunks (its
-    # bootstrap, one BLAS thread), so the two run side by side; sobol_series_tables stacks them
+    # bootstrap, one BLAS thread), so the two run side by side; the summary job stacks them
     input:
         series=expand(
             f"{R}/sobol/timeseries/speed_kmh={{speed}}/tire={{{{tire}}}}/part-{{chunk}}.parquet",
@@ -119,31 +119,6 @@ rule sobol_series_indices:
         tires=lambda w: [w.tire],
     script:
         f"{SCRIPTS}/sobol_series_indices.py"
-
-
-rule sobol_series_tables:
-    # the tyre models' time-resolved indices in one table each, tyre by tyre as TIRES
-    input:
-        time=each_tire(
-            f"{R}/parts/sobol/series_indices/tire={{tire}}/indices_time.parquet"
-        ),
-        aggregated=each_tire(
-            f"{R}/parts/sobol/series_indices/tire={{tire}}/indices_aggregated.parquet"
-        ),
-        variance=each_tire(
-            f"{R}/parts/sobol/series_indices/tire={{tire}}/variance_time.parquet"
-        ),
-    output:
-        time=f"{R}/sobol/indices_time.parquet",
-        aggregated=f"{R}/sobol/indices_aggregated.parquet",
-        variance=f"{R}/sobol/variance_time.parquet",
-    log:
-        f"{LOGS}/sobol_series_tables.log",
-    priority: 10
-    conda:
-        "../envs/qvm.yaml"
-    script:
-        f"{SCRIPTS}/sobol_series_tables.py"
 
 
 rule sobol_moment_free:
