@@ -43,7 +43,7 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 # scripts whose jobs simulate: their start-up includes numba loading the cached kernels
-SIMULATING = {"verification", "speed", "oat", "sobol_chunk", "morris_screening"}
+SIMULATING = {"paper", "sobol_chunk", "morris_screening"}
 
 
 def _copy_project(dest: Path):
@@ -257,6 +257,56 @@ def arithmetic_seconds(overrides: dict, threads: int) -> dict:
     return out
 
 
+def analysis_seconds(overrides: dict) -> dict:
+    """One-thread seconds of the study's time-resolved Sobol analysis, in this process.
+
+    The arithmetic of the ``sobol_series_indices`` jobs without their reading: the same
+    estimators and bootstrap (:class:`qvm.sensitivity_time.SeriesIndices`, ``sobol.bootstrap``
+    resamples) on an output of the stored series' shape (every run of the design at every stored
+    time), once, times the number of (channel, speed, tyre model) cases. 0 without series.
+    """
+    import numpy as np
+
+    from qvm.config import decimation, load_config
+    from qvm.parameters import load_vehicle
+    from qvm.sensitivity import design_runs, sobol_problem
+    from qvm.sensitivity_time import SeriesIndices
+
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        config = _merged(load_config(ROOT / "config" / "config.yaml"), overrides)
+        problem = sobol_problem(load_vehicle(config["vehicle"]))
+    finally:
+        os.chdir(cwd)
+    sobol, sim = config["sobol"], config["simulation"]
+    decimate = decimation(config)
+    if not decimate:
+        return {"case": 0.0, "cases": 0, "total": 0.0}
+    n_samples = design_runs(problem, sobol["n_base"], sobol["second_order"])
+    n_times = round(sim["duration"] / sim["dt"]) // decimate + 1
+    Y = np.random.default_rng(0).standard_normal((n_samples, n_times))
+    cases = len(sobol["time_channels"]) * len(config["speeds_kmh"]) * len(config["tire_models"])
+
+    def one_case():
+        indices = SeriesIndices(
+            problem,
+            n_samples,
+            second_order=sobol["second_order"],
+            num_resamples=sobol["bootstrap"],
+            conf_level=sobol["confidence"],
+            seed=sobol["bootstrap_seed"],
+        )
+        indices.add(Y)
+        indices.aggregated()
+
+    one_case()  # warm-up
+    t = time.perf_counter()
+    one_case()
+    case = time.perf_counter() - t
+    return {"case": case, "cases": cases, "total": case * cases}
+
+
 # --- start-up of a job -----------------------------------------------------------------------
 
 
@@ -358,6 +408,18 @@ def print_breakdown(result: dict, arithmetic: dict, cores: int):
         f"(CPU-seconds / one-thread arithmetic = {result['cpu']:.1f} / {a['one_thread']:.2f} = "
         f"{result['cpu'] / a['one_thread']:.1f}x)"
     )
+    an = a.get("analysis")
+    if an and an["cases"]:
+        floor = a["one_thread"] + an["total"]
+        print(
+            f"time-resolved Sobol analysis in one process, one thread: {an['total']:.2f} s "
+            f"({an['cases']} cases x {an['case']:.2f} s, the bootstrap of sobol_series_indices without reading)"
+        )
+        print(
+            f"study wall / (arithmetic + analysis on {cores} cores) = {result['wall']:.1f} / "
+            f"{floor / cores:.2f} = {result['wall'] / (floor / cores):.1f}x; CPU-seconds / (one-thread "
+            f"arithmetic + analysis) = {result['cpu']:.1f} / {floor:.2f} = {result['cpu'] / floor:.1f}x"
+        )
 
 
 def _critical_path(jobs: list[dict]) -> list[dict]:
@@ -423,6 +485,9 @@ def main(argv=None):
         "--disk", type=Path, default=None, help="bytes per value of each column of a series folder"
     )
     args = parser.parse_args(argv)
+    # one BLAS thread in this process, as in a one-thread job (Snakemake sets the jobs' own):
+    # before numpy is imported, which reads it once
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     header()
     if args.disk:
         print_disk(args.disk)
@@ -486,6 +551,7 @@ def main(argv=None):
                 arithmetic["total"], arithmetic["threads"] = arithmetic["parts"].pop("total"), cores
                 arithmetic["parts"].pop("run-steps")
                 arithmetic["one_thread"] = arithmetic_seconds(overrides, 1)["total"]
+                arithmetic["analysis"] = analysis_seconds(overrides)
                 result = run_case(overrides, dry_run=True)
                 _print_case(label, result)
                 print_breakdown(result, arithmetic, 2)
