@@ -296,7 +296,8 @@ def test_provenance_names_the_sampler_and_analyzer_that_run(monkeypatch):
     assert called == sampler["calls"]
     called.clear()
     sensitivity.sobol_indices(problem, Ishigami.evaluate(X), num_resamples=10)
-    assert sorted(set(called)) == sorted(analyzer["calls"])  # SALib's analyze among them would fail
+    assert sorted(set(called)) == sorted(analyzer["calls"]) == []  # SALib's analyze among them would fail
+    assert all(callable(_resolve(name)) for name in analyzer["estimators"])  # SALib's, written out
 
 
 def test_manifests_of_the_previous_format_stay_readable_and_others_are_refused(tmp_path):

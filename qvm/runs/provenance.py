@@ -24,6 +24,7 @@ __all__ = [
     "PACKAGES",
     "SAMPLER_CALLS",
     "ANALYZER_CALLS",
+    "ANALYZER_ESTIMATORS",
     "versions",
     "code",
     "host",
@@ -49,8 +50,9 @@ PACKAGES = (
 # SALib functions that qvm.sensitivity.sobol_design and sobol_indices call (strings: importing
 # SALib costs about 0.6 s, which every run's start would pay for a name)
 SAMPLER_CALLS = ("SALib.sample.sobol.sample",)
-ANALYZER_CALLS = (
-    "SALib.analyze.sobol.separate_output_values",
+ANALYZER_CALLS = ()  # SALib's estimators are written out in qvm.sensitivity (no scipy.stats import)
+# the SALib estimators the analyzer computes, the same expressions (tests/test_sensitivity.py)
+ANALYZER_ESTIMATORS = (
     "SALib.analyze.sobol.first_order",
     "SALib.analyze.sobol.total_order",
     "SALib.analyze.sobol.second_order",
@@ -152,7 +154,8 @@ def sampling(config: dict) -> dict:
     """The Sobol design and analysis of a study: functions, SALib version, seeds and sizes.
 
     ``sampler`` and ``analyzer`` are ``{"function", "calls", "SALib"}``: the qvm function that
-    ran (named from the function object), the SALib functions it calls and SALib's version.
+    ran (named from the function object), the SALib functions it calls and SALib's version; the
+    analyzer calls none, and its ``estimators`` are the SALib estimators it computes.
     ``samples_per_speed`` and ``chunks_per_speed`` follow from ``n_base`` and ``chunk_size``.
     """
     from ..parameters import PARAMETER_NAMES, load_vehicle
@@ -165,6 +168,7 @@ def sampling(config: dict) -> dict:
         "analyzer": {
             "function": qualified_name(sobol_indices),
             "calls": list(ANALYZER_CALLS),
+            "estimators": list(ANALYZER_ESTIMATORS),
             "SALib": salib,
         },
         **{key: sobol.get(key) for key in _SOBOL_KEYS},
