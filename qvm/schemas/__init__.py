@@ -69,7 +69,10 @@ def load(name: str) -> dict:
     """The schema ``name`` (one of :data:`SCHEMA_NAMES`) as a mapping; do not modify it."""
     if name not in SCHEMA_NAMES:
         raise KeyError(f"unknown schema {name!r}; valid: {list(SCHEMA_NAMES)}")
-    return yaml.safe_load(resources.files(__name__).joinpath(f"{name}.schema.yaml").read_text())
+    text = resources.files(__name__).joinpath(f"{name}.schema.yaml").read_text()
+    # libyaml's parser where PyYAML has it (the same safe constructors): the pure-Python one took
+    # 0.15 s a schema, paid by every workflow start and every job that reads a vehicle file
+    return yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))  # noqa: S506
 
 
 def errors(instance, name: str, *at: str) -> list[jsonschema.ValidationError]:
