@@ -274,7 +274,7 @@ def _check_output(Y: np.ndarray, D: int, second_order: bool) -> int:
     return Y.size // step
 
 
-_BOOTSTRAP_BLOCK = 64  # resamples per matrix product of the bootstrap: bounds its memory
+_BOOTSTRAP_BLOCK = 64  # resamples per bincount of the draw counts: bounds its memory
 
 
 def _bootstrap(A, B, AB, BA, pairs, r):
@@ -305,16 +305,41 @@ def _bootstrap(A, B, AB, BA, pairs, r):
         Resample indices, one resample a column.
     """
     BA = None if BA is None else BA[:, :, None]
-    var, numerators = _resampled_moments(A[:, None], B[:, None], AB[:, :, None], BA, pairs, r)
+    A, B = A[:, None], B[:, None]
+    counts, drawn = _draw_counts(r)
+    var, numerators = _resampled_moments(
+        _terms(A, B, AB[:, :, None], BA, pairs), counts, _varies(A, B, drawn)
+    )
     s1, st, s2 = _resampled_ratios(var, numerators, AB.shape[1], pairs)
     return s1[:, :, 0], st[:, :, 0], s2[:, :, 0]
 
 
-def _resampled_moments(A, B, AB, BA, pairs, r):
-    """Variance and index numerators of every resample, for T outputs at once.
+def _draw_counts(r):
+    """How often each sample is drawn in each resample, and whether it is drawn at all.
 
-    One matrix product of the draw counts with the per-sample terms of all outputs
-    (:func:`_bootstrap`); the resamples are the columns of ``r``, the same for every output.
+    Parameters
+    ----------
+    r : ndarray of int, shape (N, R)
+        Resample indices, one resample a column.
+
+    Returns
+    -------
+    counts : ndarray, shape (R, N)
+        float64, the left factor of the bootstrap's matrix product (:func:`_bootstrap`).
+    drawn : ndarray of bool, shape (N,)
+        Samples drawn by at least one resample.
+    """
+    N, R = r.shape
+    counts = np.empty((R, N))
+    for lo in range(0, R, _BOOTSTRAP_BLOCK):
+        rb = r[:, lo : lo + _BOOTSTRAP_BLOCK]
+        offsets = N * np.arange(rb.shape[1])
+        counts[lo : lo + rb.shape[1]] = np.bincount((rb + offsets).ravel(), minlength=rb.size).reshape(-1, N)
+    return counts, counts.any(axis=0)
+
+
+def _terms(A, B, AB, BA, pairs):
+    """The per-sample terms whose means make the estimators, for T outputs at once.
 
     Parameters
     ----------
@@ -322,38 +347,70 @@ def _resampled_moments(A, B, AB, BA, pairs, r):
     AB : ndarray, shape (N, D, T)
     BA : ndarray, shape (N, D, T), or None without S2
     pairs : list of (j, k)
-    r : ndarray of int, shape (N, R)
+
+    Returns
+    -------
+    ndarray, shape (N, 2 + 2 D + len(pairs), T)
+        ``A + B`` and ``A^2 + B^2`` (the mean and variance of the A and B values together, the
+        estimators' denominator), the S1 numerators ``B (AB_j - A)`` (Saltelli 2010), the ST
+        numerators ``(A - AB_j)^2 / 2`` (Jansen 1999), then ``BA_j AB_k - A B`` for each pair
+        (S2, Saltelli 2002, before its S1 terms are subtracted).
+    """
+    N, D, T = AB.shape
+    F = np.empty((N, 2 + 2 * D + len(pairs), T))
+    np.add(A, B, out=F[:, 0])
+    np.add(A * A, B * B, out=F[:, 1])
+    np.multiply(B[:, None], AB - A[:, None], out=F[:, 2 : 2 + D])
+    difference = A[:, None] - AB
+    np.multiply(0.5 * difference, difference, out=F[:, 2 + D : 2 + 2 * D])
+    for p, (j, k) in enumerate(pairs):
+        np.subtract(BA[:, j] * AB[:, k], A * B, out=F[:, 2 + 2 * D + p])
+    return F
+
+
+def _varies(A, B, drawn):
+    """Whether the drawn A and B values of each output differ (spread above eps), shape (T,).
+
+    SALib's estimators give zero for a resample whose A and B values are all equal; the
+    spread is that of the samples drawn by any resample, together.
+    """
+    a, b = (A, B) if drawn.all() else (A[drawn], B[drawn])
+    spread = np.maximum(a.max(axis=0), b.max(axis=0)) - np.minimum(a.min(axis=0), b.min(axis=0))
+    return spread > np.finfo(float).eps
+
+
+def _resampled_moments(terms, counts, varies):
+    """Variance and index numerators of every resample, for T outputs at once.
+
+    One matrix product of the draw counts with the per-sample terms of all outputs
+    (:func:`_bootstrap`); the resamples are the rows of ``counts``, the same for every output.
+
+    Parameters
+    ----------
+    terms : ndarray, shape (N, K, T)
+        :func:`_terms` of the A, B, AB (and BA) values of T outputs.
+    counts : ndarray, shape (R, N)
+        :func:`_draw_counts` of the resamples.
+    varies : ndarray of bool, shape (T,)
+        :func:`_varies`: outputs whose drawn A and B values are not all equal.
 
     Returns
     -------
     var : ndarray, shape (R, T)
         Variance of the resampled A and B values, the estimators' denominator.
-    numerators : ndarray, shape (R, 2 D + len(pairs), T)
+    numerators : ndarray, shape (R, K - 2, T)
         Resampled numerators of S1 (Saltelli 2010), ST (Jansen 1999) and S2 before its S1 terms
         are subtracted, for each output; zero for an output whose drawn A and B values are all
         equal (as SALib's estimators give).
     """
-    N, D, T = AB.shape
-    terms = [A, B, A * A, B * B]  # moments of the resampled outputs, for their variance
-    terms += [B * (AB[:, j] - A) for j in range(D)]  # S1 numerators
-    terms += [0.5 * (A - AB[:, j]) ** 2 for j in range(D)]  # ST numerators
-    terms += [BA[:, j] * AB[:, k] - A * B for j, k in pairs]  # S2 numerators
-    F = np.stack(terms, axis=1).reshape(N, len(terms) * T)
-    R = r.shape[1]
-    means = np.empty((R, F.shape[1]))
-    for lo in range(0, R, _BOOTSTRAP_BLOCK):
-        rb = r[:, lo : lo + _BOOTSTRAP_BLOCK]
-        offsets = N * np.arange(rb.shape[1])
-        counts = np.bincount((rb + offsets).ravel(), minlength=N * rb.shape[1])
-        means[lo : lo + rb.shape[1]] = counts.reshape(rb.shape[1], N) @ F / N
-    means = means.reshape(R, len(terms), T)
-    mean_y = 0.5 * (means[:, 0] + means[:, 1])
-    var = 0.5 * (means[:, 2] + means[:, 3]) - mean_y**2
-    drawn = np.zeros(N, dtype=bool)
-    drawn[r.ravel()] = True
-    spread = np.ptp(np.concatenate([A[drawn], B[drawn]]), axis=0)
-    varies = spread > np.finfo(float).eps  # SALib: constant resampled outputs give zeros
-    return var, np.where(varies, means[:, 4:], 0.0)
+    N, K, T = terms.shape
+    means = (counts @ terms.reshape(N, K * T)).reshape(-1, K, T)
+    means /= N
+    mean_y = 0.5 * means[:, 0]
+    var = 0.5 * means[:, 1] - mean_y**2
+    numerators = means[:, 2:]
+    numerators[:, :, ~varies] = 0.0
+    return var, numerators
 
 
 def _resampled_ratios(var, numerators, D, pairs):

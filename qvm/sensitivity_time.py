@@ -24,16 +24,36 @@ References
 
 from __future__ import annotations
 
+from functools import lru_cache
 from statistics import NormalDist
 
 import numpy as np
 import pandas as pd
 
-from .sensitivity import _check_analysis, _resampled_moments, _resampled_ratios, factor_names
+from .sensitivity import (
+    _check_analysis,
+    _draw_counts,
+    _resampled_moments,
+    _resampled_ratios,
+    _terms,
+    _varies,
+    factor_names,
+)
 
 __all__ = ["SeriesIndices", "series_sobol_indices"]
 
-_TIME_BLOCK = 64  # time points per bootstrap product: its terms are N x 14 x 64 floats (7 MB at N = 1024)
+# Memory of the bootstrap's per-sample terms (N x (2 + 2 D) x time points, float64) of one matrix
+# product: 16 MB is 122 time points at N = 1024 and seven parameters, one at N = 65,536
+_TERMS_BYTES = 16e6
+
+
+@lru_cache(maxsize=1)
+def _resamples(N: int, num_resamples: int, seed: int):
+    """:func:`qvm.sensitivity._draw_counts` of SALib's resamples for ``seed``, drawn once for
+    every channel, speed and time block of a design (read-only arrays)."""
+    counts, drawn = _draw_counts(np.random.default_rng(seed).integers(N, size=(N, num_resamples)))
+    counts.flags.writeable = drawn.flags.writeable = False
+    return counts, drawn
 
 
 class SeriesIndices:
@@ -62,8 +82,9 @@ class SeriesIndices:
                 f"a design of {D} parameters has a multiple of {self.step} runs; got {n_samples}"
             )
         self.n_samples, self.N, self.D = n_samples, n_samples // self.step, D
-        self.r = np.random.default_rng(seed).integers(self.N, size=(self.N, num_resamples))
+        self.counts, self.drawn = _resamples(self.N, num_resamples, seed)
         self.z = NormalDist().inv_cdf(0.5 + conf_level / 2)
+        self.block = max(1, int(_TERMS_BYTES // (8 * self.N * (2 + 2 * D))))  # time points per product
         # summed over time, in the output's units squared: S1 and ST numerators, then the variance
         self._point = np.zeros(2 * D + 1)
         self._resampled = np.zeros((num_resamples, 2 * D + 1))
@@ -74,7 +95,8 @@ class SeriesIndices:
         Parameters
         ----------
         Y : array_like, shape (n_samples, T)
-            The output at T time points, one row a model run.
+            The output at T time points, one row a model run; float32 (as the stored series) or
+            float64, computed in float64 a few time points at a time.
 
         Returns
         -------
@@ -82,42 +104,52 @@ class SeriesIndices:
             ``S1``, ``S1_conf``, ``ST``, ``ST_conf`` of shape (T, D) (NaN where the output is
             constant) and ``variance`` (T,), V(t) in the output's units squared.
         """
-        Y = np.asarray(Y, dtype=float)
+        Y = np.asarray(Y)
         if Y.ndim != 2 or Y.shape[0] != self.n_samples:
             raise ValueError(f"output block has shape {Y.shape}; expected ({self.n_samples}, n_times)")
         if not np.all(np.isfinite(Y)):
             raise ValueError(f"output block holds {np.count_nonzero(~np.isfinite(Y))} non-finite values")
-        parts = [self._block(Y[:, lo : lo + _TIME_BLOCK]) for lo in range(0, Y.shape[1], _TIME_BLOCK)]
-        return {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+        T, D = Y.shape[1], self.D
+        out = {key: np.full((T, D), np.nan) for key in ("S1", "S1_conf", "ST", "ST_conf")}
+        out["variance"] = np.zeros(T)
+        for lo in range(0, T, self.block):
+            self._block(
+                np.ascontiguousarray(Y[:, lo : lo + self.block], dtype=float),
+                {k: v[lo : lo + self.block] for k, v in out.items()},
+            )
+        return out
 
-    def _block(self, Y) -> dict:
-        N, D, T = self.N, self.D, Y.shape[1]
+    def _block(self, Y, out) -> None:
+        """The indices of the time points of Y (float64) into the views ``out``."""
+        N, D = self.N, self.D
         std = Y.std(axis=0)
-        constant = std == 0.0  # sobol_indices: a constant output has no indices
-        Z = (Y - Y.mean(axis=0)) / np.where(constant, 1.0, std)  # standardised as SALib's analyze
-        Z = Z.reshape(N, self.step, T)
-        A, B, AB = Z[:, 0], Z[:, -1], Z[:, 1 : D + 1]
+        varying = std != 0.0  # sobol_indices: a constant output has no indices (NaN in out)
+        if not varying.any():
+            return
+        if not varying.all():
+            Y, std = np.ascontiguousarray(Y[:, varying]), std[varying]  # C order: sums as in Y
+        mean = Y.mean(axis=0)
+        Y = Y.reshape(N, self.step, -1)
+        # standardised as SALib's analyze; the BA rows are not used
+        AB = (Y[:, : D + 1] - mean) / std
+        A, AB, B = AB[:, 0], AB[:, 1:], (Y[:, -1] - mean) / std
+        terms = _terms(A, B, AB, None, [])
         # SALib's first_order and total_order, vectorised over parameters and times
         var = np.var(np.concatenate([A, B]), axis=0)
-        numerators = np.concatenate(
-            [np.mean(B[:, None] * (AB - A[:, None]), axis=0), 0.5 * np.mean((A[:, None] - AB) ** 2, axis=0)]
-        )
+        numerators = terms[:, 2:].mean(axis=0)
         ok = var > np.finfo(float).eps
         point = np.divide(numerators, var, out=np.zeros_like(numerators), where=ok)
-        r_var, r_num = _resampled_moments(A, B, AB, None, [], self.r)
+        r_var, r_num = _resampled_moments(terms, self.counts, _varies(A, B, self.drawn))
+        del terms
         r_s1, r_st, _ = _resampled_ratios(r_var, r_num, D, [])
         weight = std**2  # back to the output's units: V_i(t) = std(t)^2 x standardised numerator
         self._point += np.append(numerators @ weight, var @ weight)
         self._resampled += np.concatenate([r_num @ weight, (r_var @ weight)[:, None]], axis=1)
-        out = {
-            "S1": point[:D].T,
-            "S1_conf": self.z * r_s1.std(axis=0, ddof=1).T,
-            "ST": point[D:].T,
-            "ST_conf": self.z * r_st.std(axis=0, ddof=1).T,
-        }
-        out = {key: np.where(constant[:, None], np.nan, value) for key, value in out.items()}
-        out["variance"] = var * weight
-        return out
+        out["S1"][varying] = point[:D].T
+        out["S1_conf"][varying] = self.z * r_s1.std(axis=0, ddof=1).T
+        out["ST"][varying] = point[D:].T
+        out["ST_conf"][varying] = self.z * r_st.std(axis=0, ddof=1).T
+        out["variance"][varying] = var * weight
 
     def aggregated(self) -> pd.DataFrame:
         """The variance-weighted indices over every time added so far (Gamboa et al. 2014).
