@@ -56,6 +56,9 @@ __all__ = [
 # Memory of the output block the series analysis holds (float64, runs x time points): 64 MB is
 # the whole 12 s series at 50 Hz of the default study's 12288 runs, so it reads each channel once.
 SERIES_BLOCK_BYTES = 64e6
+# one record batch at a time, without reading a part's columns ahead: on local disk as fast, and
+# the scan then holds a tenth of the memory (8 MB instead of 82 MB for a default study's part)
+_SCAN = {"batch_readahead": 0, "fragment_scan_options": ds.ParquetFragmentScanOptions(pre_buffer=False)}
 INDEX_COLUMNS = ["S1", "S1_conf", "ST", "ST_conf"]
 LABEL = {"channel": ""}  # the channel's name: a label, no unit
 # The times that carry most of a channel's variance: the fewest whose V(t) sum to this share of
@@ -86,45 +89,97 @@ def _time_grid(dataset: ds.Dataset) -> np.ndarray:
     return t[sample == sample[0]]
 
 
-def read_series_block(dataset: ds.Dataset, channel: str, n_samples: int, grid: np.ndarray, lo: int, hi: int):
-    """One channel of every run at the time points ``grid[lo:hi]``, float64, runs as rows.
+def read_series_block(
+    dataset: ds.Dataset, channels, n_samples: int, grid: np.ndarray, lo: int, hi: int
+) -> dict:
+    """The ``channels`` of every run at the time points ``grid[lo:hi]``, runs as rows.
 
-    Streams the dataset a record batch at a time: memory is the block plus one batch.
+    One pass over the dataset for every channel, a record batch at a time: memory is the block
+    plus one batch. The parts hold each run's time points together, in time order, as the Sobol
+    chunks write them (:func:`qvm.study.run_sobol_chunk`), so a batch's whole runs are a reshape
+    of its columns; that layout is checked, and that every run is on ``grid`` and each of the
+    ``n_samples`` runs is stored once, with an error naming the part otherwise.
 
     Returns
     -------
-    ndarray, shape (n_samples, hi - lo)
-        [the channel's unit]
+    dict of ndarray, shape (n_samples, hi - lo)
+        One a channel, in its stored dtype (float32 for the chunks' series). [the channel's unit]
     """
-    Y = np.empty((n_samples, hi - lo))
-    filled = 0
-    for batch in dataset.to_batches(
-        columns=["sample", "t", channel], batch_readahead=0, fragment_readahead=0
-    ):
-        t = batch.column("t").to_numpy()
-        k = np.searchsorted(grid, t)
-        if not np.array_equal(grid[np.minimum(k, grid.size - 1)], t):
-            raise ValueError(f"{channel}: stored times off the grid of the first run ({grid.size} points)")
-        keep = (k >= lo) & (k < hi)
-        sample = batch.column("sample").to_numpy()[keep]
-        Y[sample, k[keep] - lo] = batch.column(channel).to_numpy()[keep]
-        filled += int(keep.sum())
-    if filled != Y.size:
+    names = dataset.schema.names
+    missing = [c for c in channels if c not in names]
+    if missing:
+        raise ValueError(f"the stored series have no channel {missing}; they hold {names}")
+    size = grid.size
+    block = {
+        c: np.empty((n_samples, hi - lo), dtype=dataset.schema.field(c).type.to_pandas_dtype())
+        for c in channels
+    }
+    seen = np.zeros(n_samples, dtype=bool)
+    runs = 0
+
+    def place(columns: dict, path: str) -> None:
+        # the whole runs of ``columns`` (a multiple of the grid's size of rows) into the block
+        nonlocal runs
+        m = columns["t"].size // size
+        if m == 0:
+            return
+        sample = columns["sample"].reshape(m, size)
+        ids = sample[:, 0]
+        if not (sample == ids[:, None]).all():
+            raise ValueError(
+                f"{path}: a run's rows are not stored together; expected each run's {size} time "
+                "points one after the other, in time order, as the Sobol chunks write them"
+            )
+        if not (columns["t"].reshape(m, size) == grid).all():
+            raise ValueError(f"{path}: stored times off the grid of the first run ({size} points)")
+        if ids.min() < 0 or ids.max() >= n_samples:
+            raise ValueError(
+                f"{path}: sample ids {ids.min()}..{ids.max()} outside the design's {n_samples} runs"
+            )
+        seen[ids] = True
+        runs += m
+        # consecutive runs, as a chunk writes them: a slice, many times faster than a gather
+        rows = slice(ids[0], ids[0] + m) if (np.diff(ids) == 1).all() else ids
+        for c in channels:
+            block[c][rows] = columns[c].reshape(m, size)[:, lo:hi]
+
+    for fragment in dataset.get_fragments():
+        rest = None  # the first rows of a run that goes on in the next batch
+        for batch in fragment.to_batches(columns=["sample", "t", *channels], **_SCAN):
+            columns = {name: batch.column(name).to_numpy() for name in batch.schema.names}
+            if rest is not None:
+                head = size - rest["t"].size  # the rows that complete the run
+                if columns["t"].size < head:
+                    rest = {k: np.concatenate([rest[k], v]) for k, v in columns.items()}
+                    continue
+                place({k: np.concatenate([rest[k], v[:head]]) for k, v in columns.items()}, fragment.path)
+                columns, rest = {k: v[head:] for k, v in columns.items()}, None
+            whole = columns["t"].size // size * size
+            place({k: v[:whole] for k, v in columns.items()}, fragment.path)
+            if whole < columns["t"].size:
+                rest = {k: v[whole:].copy() for k, v in columns.items()}
+        if rest is not None:
+            raise ValueError(
+                f"{fragment.path}: its last run (sample {rest['sample'][0]}) has {rest['t'].size} "
+                f"stored time points; expected {size}, the grid of the first run"
+            )
+    if runs != n_samples or not seen.all():
         raise ValueError(
-            f"{channel}: {filled} stored values at {hi - lo} time points; expected {Y.size} "
-            f"({n_samples} runs, each on the grid of {grid.size} points)"
+            f"{runs} stored runs ({np.count_nonzero(seen)} distinct) on the grid of {size} points; "
+            f"expected {n_samples}, each once"
         )
-    return Y
+    return block
 
 
 def _series_case(dataset, channels, problem, sobol, n_samples, ids) -> tuple[list, list, list]:
     """Per-time rows, aggregated rows and variances of one tyre model at one speed."""
     grid = _time_grid(dataset)
-    block = max(1, int(SERIES_BLOCK_BYTES // (8 * n_samples)))
+    schema = dataset.schema
+    row_bytes = sum(schema.field(c).type.byte_width for c in channels if c in schema.names) or 8
+    block = max(1, int(SERIES_BLOCK_BYTES // (row_bytes * n_samples)))  # time points per pass
     names = factor_names(problem)  # with groups, the groups
-    per_time, aggregated, variance = [], [], {"t": grid}
-    for channel in channels:
-        indices = SeriesIndices(
+    indices = {
+        channel: SeriesIndices(
             problem,
             n_samples,
             second_order=sobol["second_order"],
@@ -132,11 +187,16 @@ def _series_case(dataset, channels, problem, sobol, n_samples, ids) -> tuple[lis
             conf_level=sobol["confidence"],
             seed=sobol["bootstrap_seed"],
         )
-        parts = []
-        for lo in range(0, grid.size, block):
-            hi = min(lo + block, grid.size)
-            parts.append(indices.add(read_series_block(dataset, channel, n_samples, grid, lo, hi)))
-        out = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+        for channel in channels
+    }
+    parts = {channel: [] for channel in channels}
+    for lo in range(0, grid.size, block):
+        Y = read_series_block(dataset, channels, n_samples, grid, lo, min(lo + block, grid.size))
+        for channel in channels:
+            parts[channel].append(indices[channel].add(Y.pop(channel)))
+    per_time, aggregated, variance = [], [], {"t": grid}
+    for channel in channels:
+        out = {key: np.concatenate([p[key] for p in parts[channel]]) for key in parts[channel][0]}
         core = core_times(out["variance"])
         # the core's times vary (V(t) > 0), so their ST(t) intervals are finite; none: a constant channel
         widest = out["ST_conf"][core].max(axis=0) if core.any() else None
@@ -149,7 +209,9 @@ def _series_case(dataset, channels, problem, sobol, n_samples, ids) -> tuple[lis
         )
         per_time.append(frame.assign(**ids, channel=channel))
         aggregated.append(
-            indices.aggregated().assign(
+            indices[channel]
+            .aggregated()
+            .assign(
                 **ids,
                 channel=channel,
                 ST_t_conf_max=np.full(len(names), np.nan) if widest is None else widest,

@@ -100,10 +100,10 @@ def test_stage_reads_the_series_by_blocks(tmp_path, linear_model):
     grid = sensitivity_stages._time_grid(sensitivity_stages.ds.dataset([str(p) for p in paths]))
     np.testing.assert_array_equal(grid, t)
     dataset = sensitivity_stages.ds.dataset([str(p) for p in paths])
-    block = sensitivity_stages.read_series_block(dataset, "a_s", n, grid, 10, 50)
-    np.testing.assert_array_equal(block, Y[:, 10:50])
+    block = sensitivity_stages.read_series_block(dataset, ["a_s"], n, grid, 10, 50)
+    np.testing.assert_array_equal(block["a_s"], Y[:, 10:50])
     with pytest.raises(ValueError, match="expected"):
-        sensitivity_stages.read_series_block(dataset, "a_s", n + 8, grid, 0, 5)
+        sensitivity_stages.read_series_block(dataset, ["a_s"], n + 8, grid, 0, 5)
 
 
 def test_core_times_are_the_fewest_carrying_the_share_largest_first():
