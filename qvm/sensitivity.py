@@ -360,9 +360,12 @@ def _terms(A, B, AB, BA, pairs):
     F = np.empty((N, 2 + 2 * D + len(pairs), T))
     np.add(A, B, out=F[:, 0])
     np.add(A * A, B * B, out=F[:, 1])
-    np.multiply(B[:, None], AB - A[:, None], out=F[:, 2 : 2 + D])
-    difference = A[:, None] - AB
-    np.multiply(0.5 * difference, difference, out=F[:, 2 + D : 2 + 2 * D])
+    s1, st = F[:, 2 : 2 + D], F[:, 2 + D : 2 + 2 * D]
+    np.subtract(AB, A[:, None], out=s1)
+    s1 *= B[:, None]
+    np.subtract(A[:, None], AB, out=st)
+    np.square(st, out=st)
+    st *= 0.5
     for p, (j, k) in enumerate(pairs):
         np.subtract(BA[:, j] * AB[:, k], A * B, out=F[:, 2 + 2 * D + p])
     return F
@@ -406,11 +409,16 @@ def _resampled_moments(terms, counts, varies):
     N, K, T = terms.shape
     means = (counts @ terms.reshape(N, K * T)).reshape(-1, K, T)
     means /= N
-    mean_y = 0.5 * means[:, 0]
-    var = 0.5 * means[:, 1] - mean_y**2
-    numerators = means[:, 2:]
+    var, numerators = _moments(means)
     numerators[:, :, ~varies] = 0.0
     return var, numerators
+
+
+def _moments(means):
+    """The variance of the A and B values and the index numerators from the means of the
+    :func:`_terms`, shape (..., K, T): shapes (..., T) and (..., K - 2, T) (a view)."""
+    mean_y = 0.5 * means[..., 0, :]
+    return 0.5 * means[..., 1, :] - mean_y**2, means[..., 2:, :]
 
 
 def _resampled_ratios(var, numerators, D, pairs):

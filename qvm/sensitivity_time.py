@@ -33,6 +33,7 @@ import pandas as pd
 from .sensitivity import (
     _check_analysis,
     _draw_counts,
+    _moments,
     _resampled_moments,
     _resampled_ratios,
     _terms,
@@ -113,30 +114,28 @@ class SeriesIndices:
         out = {key: np.full((T, D), np.nan) for key in ("S1", "S1_conf", "ST", "ST_conf")}
         out["variance"] = np.zeros(T)
         for lo in range(0, T, self.block):
-            self._block(
-                np.ascontiguousarray(Y[:, lo : lo + self.block], dtype=float),
-                {k: v[lo : lo + self.block] for k, v in out.items()},
-            )
+            # a float64 copy of a few time points, which _block centres in place
+            Yb = np.array(Y[:, lo : lo + self.block], dtype=float)
+            self._block(Yb, {k: v[lo : lo + self.block] for k, v in out.items()})
         return out
 
     def _block(self, Y, out) -> None:
-        """The indices of the time points of Y (float64) into the views ``out``."""
+        """The indices of the time points of Y (float64, overwritten) into the views ``out``."""
         N, D = self.N, self.D
-        std = Y.std(axis=0)
+        Y -= Y.mean(axis=0)
+        std = np.sqrt(np.einsum("ij,ij->j", Y, Y) / Y.shape[0])  # Y.std(axis=0), one pass fewer
         varying = std != 0.0  # sobol_indices: a constant output has no indices (NaN in out)
         if not varying.any():
             return
         if not varying.all():
-            Y, std = np.ascontiguousarray(Y[:, varying]), std[varying]  # C order: sums as in Y
-        mean = Y.mean(axis=0)
+            Y, std = Y[:, varying], std[varying]
         Y = Y.reshape(N, self.step, -1)
         # standardised as SALib's analyze; the BA rows are not used
-        AB = (Y[:, : D + 1] - mean) / std
-        A, AB, B = AB[:, 0], AB[:, 1:], (Y[:, -1] - mean) / std
+        AB = Y[:, : D + 1] / std
+        A, AB, B = AB[:, 0], AB[:, 1:], Y[:, -1] / std
         terms = _terms(A, B, AB, None, [])
         # SALib's first_order and total_order, vectorised over parameters and times
-        var = np.var(np.concatenate([A, B]), axis=0)
-        numerators = terms[:, 2:].mean(axis=0)
+        var, numerators = _moments(terms.mean(axis=0))
         ok = var > np.finfo(float).eps
         point = np.divide(numerators, var, out=np.zeros_like(numerators), where=ok)
         r_var, r_num = _resampled_moments(terms, self.counts, _varies(A, B, self.drawn))
