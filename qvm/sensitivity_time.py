@@ -43,9 +43,12 @@ from .sensitivity import (
 
 __all__ = ["SeriesIndices", "series_sobol_indices"]
 
-# Memory of the bootstrap's per-sample terms (N x (2 + 2 D) x time points, float64) of one matrix
-# product: 16 MB is 122 time points at N = 1024 and seven parameters, one at N = 65,536
-_TERMS_BYTES = 16e6
+# Time points per matrix product of the bootstrap: at most _TIME_BLOCK, and at most _TERMS_BYTES of
+# per-sample terms (N x (2 + 2 D) x time points, float64). At N = 1024 and seven parameters 128
+# points (17 MB); at N = 65,536, 7 points (59 MB), enough for the product to run near its best
+# (one point: 11 GFLOP/s, eight: 25 GFLOP/s on this machine's one thread).
+_TIME_BLOCK = 128
+_TERMS_BYTES = 64e6
 
 
 @lru_cache(maxsize=1)
@@ -85,7 +88,7 @@ class SeriesIndices:
         self.n_samples, self.N, self.D = n_samples, n_samples // self.step, D
         self.counts, self.drawn = _resamples(self.N, num_resamples, seed)
         self.z = NormalDist().inv_cdf(0.5 + conf_level / 2)
-        self.block = max(1, int(_TERMS_BYTES // (8 * self.N * (2 + 2 * D))))  # time points per product
+        self.block = int(min(_TIME_BLOCK, max(1, _TERMS_BYTES // (8 * self.N * (2 + 2 * D)))))
         # summed over time, in the output's units squared: S1 and ST numerators, then the variance
         self._point = np.zeros(2 * D + 1)
         self._resampled = np.zeros((num_resamples, 2 * D + 1))
