@@ -150,3 +150,133 @@ def test_time_convergence_flags_wide_intervals_and_sizes_n():
     assert rows.loc["a_s", "time_width"] == 0.10 and rows.loc["a_s", "aggregated_width"] == 0.03
     # 1024 (1.35 x 0.10 / 0.05)^2 = 7465 -> 8192; 1024 (1.35 x 0.045 / 0.05)^2 = 1512 -> 2048
     assert rows.loc["a_s", "n_base"] == 8192 and rows.loc["travel", "n_base"] == 2048
+
+
+def _chunk_parts(folder, Y, t, channels, runs_per_part, row_group_rows=None, order=None):
+    """Parts laid out as the Sobol chunks write them: each run's time points together, in time
+    order, runs by sample; ``row_group_rows`` splits a part's row groups (and so its record
+    batches) across runs, ``order`` stores the runs in another order."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    folder.mkdir(parents=True, exist_ok=True)
+    order = np.arange(Y.shape[0]) if order is None else order
+    paths = []
+    for k, lo in enumerate(range(0, len(order), runs_per_part)):
+        ids = order[lo : lo + runs_per_part]
+        columns = {"sample": np.repeat(ids, t.size), "t": np.tile(t, ids.size)}
+        columns.update({c: Y[ids].astype(np.float32).reshape(-1) + i for i, c in enumerate(channels)})
+        path = folder / f"part-{k:04d}.parquet"
+        pq.write_table(pa.table(columns), path, row_group_size=row_group_rows or len(columns["t"]))
+        paths.append(str(path))
+    return paths
+
+
+@pytest.mark.parametrize("row_group_rows", [None, 1000, 60], ids=["whole-runs", "split-runs", "tiny-groups"])
+@pytest.mark.parametrize("shuffled", [False, True], ids=["by-sample", "shuffled"])
+def test_read_places_every_channel_of_every_run(tmp_path, linear_model, row_group_rows, shuffled):
+    # truth: the array written; record batches that end inside a run (1000 rows, 150 per run) or
+    # hold less than a run (60 rows: a run spans three), and runs stored out of order, give it
+    Y, t = linear_model["Y"], linear_model["t"]
+    order = np.random.default_rng(4).permutation(Y.shape[0]) if shuffled else None
+    paths = _chunk_parts(tmp_path, Y, t, ["a_s", "travel"], 3000, row_group_rows, order)
+    dataset = sensitivity_stages.ds.dataset(paths)
+    block = sensitivity_stages.read_series_block(dataset, ["a_s", "travel"], Y.shape[0], t, 7, 120)
+    assert block["a_s"].dtype == np.float32
+    np.testing.assert_array_equal(block["a_s"], Y[:, 7:120].astype(np.float32))
+    np.testing.assert_array_equal(block["travel"], Y[:, 7:120].astype(np.float32) + 1)
+
+
+def test_read_refuses_a_layout_other_than_the_chunks(tmp_path, linear_model):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    Y, t = linear_model["Y"][:64], linear_model["t"]
+    n = Y.shape[0]
+    read = sensitivity_stages.read_series_block
+
+    def dataset(columns, name):
+        path = tmp_path / name / "part-0000.parquet"
+        path.parent.mkdir()
+        pq.write_table(pa.table(columns), path)
+        return sensitivity_stages.ds.dataset([str(path)])
+
+    by_time = {"sample": np.tile(np.arange(n), t.size), "t": np.repeat(t, n), "a_s": Y.T.reshape(-1)}
+    with pytest.raises(ValueError, match="part-0000.parquet: a run's rows are not stored together"):
+        read(dataset(by_time, "by_time"), ["a_s"], n, t, 0, t.size)
+    runs = {"sample": np.repeat(np.arange(n), t.size), "t": np.tile(t, n), "a_s": Y.reshape(-1)}
+    off = {**runs, "t": runs["t"] + np.where(np.arange(runs["t"].size) == 3 * t.size + 5, 1e-9, 0.0)}
+    with pytest.raises(ValueError, match="off the grid of the first run"):
+        read(dataset(off, "off"), ["a_s"], n, t, 0, t.size)
+    short = {k: v[:-1] for k, v in runs.items()}
+    with pytest.raises(ValueError, match=r"last run \(sample 63\) has 149 stored time points; expected 150"):
+        read(dataset(short, "short"), ["a_s"], n, t, 0, t.size)
+    twice = {**runs, "sample": np.repeat(np.r_[np.arange(n - 1), 0], t.size)}
+    with pytest.raises(ValueError, match=r"64 stored runs \(63 distinct\).*expected 64, each once"):
+        read(dataset(twice, "twice"), ["a_s"], n, t, 0, t.size)
+    with pytest.raises(ValueError, match="outside the design's 32 runs"):
+        read(dataset(runs, "more"), ["a_s"], 32, t, 0, t.size)
+    with pytest.raises(ValueError, match=r"no channel \['f_tire'\]"):
+        read(dataset(runs, "channel"), ["f_tire"], n, t, 0, t.size)
+
+
+def test_float32_output_gives_the_indices_of_its_float64_values(linear_model):
+    # the stored series are float32: converted exactly, a few time points at a time
+    Y32 = linear_model["Y"].astype(np.float32)
+    single, agg_single = series_sobol_indices(PROBLEM, Y32, num_resamples=R, seed=5)
+    double, agg_double = series_sobol_indices(PROBLEM, Y32.astype(float), num_resamples=R, seed=5)
+    for key in double:
+        np.testing.assert_array_equal(single[key], double[key])
+    pd.testing.assert_frame_equal(agg_single, agg_double)
+
+
+def test_stage_equals_salib_per_time_column(tmp_path, monkeypatch):
+    # the whole stage on the vehicle file's problem: parts as the chunks write them (row groups
+    # ending inside runs), read in several passes (a small SERIES_BLOCK_BYTES) of several
+    # products each; each time column's indices are SALib's analyze of that column
+    from SALib.analyze import sobol as salib_sobol
+
+    from qvm.parameters import load_vehicle
+    from qvm.sensitivity import sobol_problem
+    from qvm.study import speed_label
+
+    vehicle = "config/vehicles/lajqi2012.yaml"
+    problem = sobol_problem(load_vehicle(vehicle))
+    X = sobol_design(problem, 64, second_order=True, seed=3)
+    X = X / np.asarray(problem["bounds"])[:, 1]
+    t = np.linspace(0, 2, 41)
+    w = np.stack([np.sin(np.pi * t), t, np.exp(-t), np.cos(t) ** 2, 0.1 + 0 * t], axis=1)
+    w[:4] = 0.0  # at rest: no indices
+    ramp = np.where(np.arange(t.size) < 4, 0.0, t)
+    Y = X @ w.T + 0.3 * (X[:, :1] * X[:, 1:2]) * ramp  # an interaction: ST > S1 for the first two
+    sobol = {
+        "n_base": 64,
+        "second_order": True,
+        "bootstrap": 40,
+        "bootstrap_seed": 5,
+        "confidence": 0.95,
+        "time_channels": ["a_s", "travel"],
+    }
+    folder = tmp_path / "sobol/timeseries" / f"speed_kmh={speed_label(20.0)}" / "tire=linear"
+    paths = _chunk_parts(folder, Y, t, sobol["time_channels"], 500, row_group_rows=1000)
+    monkeypatch.setattr(sensitivity_stages, "SERIES_BLOCK_BYTES", 16 * 8 * Y.shape[0])  # 16 points a pass
+    monkeypatch.setattr("qvm.sensitivity_time._TIME_BLOCK", 5)
+    out = [tmp_path / f"{name}.parquet" for name in ("time", "aggregated", "variance")]
+    sensitivity_stages.analyze_sobol_series(vehicle, paths, sobol, [20.0], ["linear"], *out)
+    per_time = pd.read_parquet(out[0])
+    names = list(problem["names"])
+    for channel, shift in (("a_s", 0), ("travel", 1)):
+        Yc = (Y.astype(np.float32) + shift).astype(float)  # as stored
+        rows = per_time[per_time["channel"] == channel]
+        assert rows[rows["t"] < t[4]][["S1", "ST_conf"]].isna().all().all()
+        for k in (4, 15, 16, 33, 40):  # pass and product boundaries among them
+            ref = salib_sobol.analyze(problem, Yc[:, k], num_resamples=40, seed=5, calc_second_order=True)
+            at = rows[rows["t"] == t[k]].set_index("parameter").loc[names]
+            for key in ("S1", "ST", "S1_conf", "ST_conf"):
+                np.testing.assert_allclose(
+                    at[key], ref[key], rtol=0, atol=1e-12, err_msg=f"{channel} {k} {key}"
+                )
+    aggregated = pd.read_parquet(out[1])
+    _, whole = series_sobol_indices(problem, Y.astype(np.float32), num_resamples=40, seed=5)
+    got = aggregated[aggregated["channel"] == "a_s"].reset_index(drop=True)
+    pd.testing.assert_frame_equal(got[whole.columns], whole, rtol=1e-12)
