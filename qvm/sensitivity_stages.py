@@ -1,7 +1,7 @@
 """The Sobol stage's analyses beyond scalar Sobol indices, one function each for the workflow.
 
 :func:`analyze_sobol_series`: time-resolved and aggregated Sobol indices of the stored series
-(:mod:`qvm.sensitivity_time`), read one channel and a block of time points at a time, with how
+(:mod:`qvm.sensitivity_time`), read a block of time points of every channel in one pass, with how
 wide their intervals are where the variance is (:data:`CORE_VARIANCE_SHARE`).
 :func:`analyze_moment_free`: Borgonovo's delta and PAWN of every metric
 (:mod:`qvm.sensitivity_moment`) on the Sobol design.
@@ -230,8 +230,8 @@ def analyze_sobol_series(
     """Time-resolved and aggregated S1, ST of ``sobol["time_channels"]`` for each speed and tyre.
 
     Reads the chunks' parts (``series_paths``, each ``.../speed_kmh=<v>/tire=<model>/part-*.parquet``)
-    of each case one channel and
-    :data:`SERIES_BLOCK_BYTES` of time points at a time. Writes ``time_path`` (``speed_kmh, tire,
+    of each case :data:`SERIES_BLOCK_BYTES` of time points of every channel at a time
+    (:func:`read_series_block`; the default study's whole case in one pass). Writes ``time_path`` (``speed_kmh, tire,
     channel, t, parameter, S1, S1_conf, ST, ST_conf``), ``aggregated_path`` (the same without
     ``t``: Gamboa et al. 2014, :mod:`qvm.sensitivity_time`; and ``ST_t_conf_max``, the widest
     ST(t) half-width over the times that carry :data:`CORE_VARIANCE_SHARE` of the variance, and

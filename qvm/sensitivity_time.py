@@ -14,7 +14,12 @@ combination of the per-time intervals. Times at which the output is constant ove
 (the vehicle at rest before the first bump) have no index (NaN) and add nothing to the aggregate.
 
 The output is fed a block of time points at a time (:meth:`SeriesIndices.add`), so memory is
-bounded by the block, never by the series' length.
+bounded by the block, never by the series' length. The bootstrap is that of
+:func:`qvm.sensitivity.sobol_indices`, one matrix product of the draw counts (R x N, drawn once
+for every channel and block of a design) with the per-sample terms of a few time points at a time
+(N x (2 + 2 D) x points); times at which the output is constant skip it. That product is nearly
+all of the arithmetic: 2 R N (2 + 2 D) flops per time point, 12 Mflop at the default study's
+N = 1024, 500 resamples and five parameters.
 
 References
 ----------
