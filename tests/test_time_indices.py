@@ -221,13 +221,15 @@ def test_read_refuses_a_layout_other_than_the_chunks(tmp_path, linear_model):
 
 
 def test_float32_output_gives_the_indices_of_its_float64_values(linear_model):
-    # the stored series are float32: converted exactly, a few time points at a time
+    # the stored series are float32, which add takes as they are and converts (exactly) a few
+    # time points at a time: the indices of the same values held in float64
     Y32 = linear_model["Y"].astype(np.float32)
-    single, agg_single = series_sobol_indices(PROBLEM, Y32, num_resamples=R, seed=5)
-    double, agg_double = series_sobol_indices(PROBLEM, Y32.astype(float), num_resamples=R, seed=5)
-    for key in double:
-        np.testing.assert_array_equal(single[key], double[key])
-    pd.testing.assert_frame_equal(agg_single, agg_double)
+    single = SeriesIndices(PROBLEM, Y32.shape[0], num_resamples=R, seed=5)
+    double = SeriesIndices(PROBLEM, Y32.shape[0], num_resamples=R, seed=5)
+    per_single, per_double = single.add(Y32), double.add(Y32.astype(float))
+    for key in per_double:
+        np.testing.assert_array_equal(per_single[key], per_double[key])
+    pd.testing.assert_frame_equal(single.aggregated(), double.aggregated())
 
 
 def test_stage_equals_salib_per_time_column(tmp_path, monkeypatch):
