@@ -55,8 +55,8 @@ __all__ = [
 
 # Memory of the output block the series analysis holds (every channel, runs x time points, in the
 # stored float32): 128 MB holds the three channels of the default study's whole 12 s series at
-# 50 Hz of its 12288 runs (89 MB), so it reads each case once; at N = 65,536 (917,504 runs) it
-# holds 11 time points, a pass over the case's parts each.
+# 50 Hz of its 12288 runs (89 MB), so it reads each case once; at N = 65,536 (786,432 runs) it
+# holds 13 time points, a pass over the case's parts each.
 SERIES_BLOCK_BYTES = 128e6
 # one record batch at a time, without reading a part's columns ahead: on local disk as fast, and
 # the scan then holds a tenth of the memory (8 MB instead of 82 MB for a default study's part)

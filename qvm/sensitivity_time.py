@@ -49,9 +49,9 @@ from .sensitivity import (
 __all__ = ["SeriesIndices", "series_sobol_indices"]
 
 # Time points per matrix product of the bootstrap: at most _TIME_BLOCK, and at most _TERMS_BYTES of
-# per-sample terms (N x (2 + 2 D) x time points, float64). At N = 1024 and seven parameters 128
-# points (17 MB); at N = 65,536, 7 points (59 MB), enough for the product to run near its best
-# (one point: 11 GFLOP/s, eight: 25 GFLOP/s on this machine's one thread).
+# per-sample terms (N x (2 + 2 D) x time points, float64). With the paper's five parameters: at
+# N = 1024, 128 points (13 MB); at N = 65,536, 10 points (63 MB), where one point a product ran it
+# at 11 GFLOP/s and eight at 25 GFLOP/s (one BLAS thread, the shared two-core machine).
 _TIME_BLOCK = 128
 _TERMS_BYTES = 64e6
 
