@@ -80,6 +80,16 @@ def test_an_edit_of_an_inlined_module_recompiles_and_an_unchanged_tree_reuses(pa
     assert after["contact"] == 2.0 * first["contact"]  # exact: one more multiplication by 2
 
 
+def test_a_damaged_cache_entry_is_compiled_again_and_replaced(package_copy):
+    package = package_copy / "qvm"
+    first = _probe(package_copy)
+    (data,) = package.rglob("outputs.fill_channels-*.nbc")
+    data.write_bytes(data.read_bytes()[: data.stat().st_size // 2])  # a copy cut short
+    again = _probe(package_copy)  # the entry does not load: compiled, not a failure
+    assert again == first
+    assert _probe(package_copy) == {**first, "hits": 1, "misses": 0}  # and saved whole again
+
+
 # qvm modules the kernel modules import for their Python-side helpers only: no compiled code
 # and no constant of theirs is frozen into a kernel (outputs.metrics' as_batch, base.Problem's Road)
 PYTHON_ONLY = {"parameters", "road"}

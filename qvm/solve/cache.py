@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import pickle
+import warnings
 from pathlib import Path
 
 from numba import njit
@@ -27,7 +29,7 @@ from numba.core.caching import (
     UserWideCacheLocator,
 )
 
-__all__ = ["KERNEL_SOURCES", "kernel_jit", "sources_digest"]
+__all__ = ["KERNEL_SOURCES", "NumbaCacheWarning", "kernel_jit", "sources_digest"]
 
 _PACKAGE = Path(__file__).resolve().parent.parent  # the qvm package folder
 # files of the qvm package whose code or constants a cached kernel may compile in (tested:
@@ -44,6 +46,10 @@ def sources_digest() -> str:
             digest.update(path.relative_to(_PACKAGE).as_posix().encode())
             digest.update(path.read_bytes())
     return digest.hexdigest()
+
+
+class NumbaCacheWarning(UserWarning):
+    """A cached kernel could not be loaded and is compiled again."""
 
 
 class _SourcesStamp:
@@ -71,6 +77,20 @@ class _CacheImpl(CompileResultCacheImpl):
 
 class _FunctionCache(FunctionCache):
     _impl_class = _CacheImpl
+
+    def load_overload(self, sig, target_context):
+        """The cached kernel, or None (compile it, and the save replaces the entry) when its
+        data file cannot be read back: a damaged entry, e.g. a copy cut short, must not stop
+        a study that would run after a recompilation."""
+        try:
+            return super().load_overload(sig, target_context)
+        except (EOFError, pickle.UnpicklingError, ValueError) as exc:
+            warnings.warn(
+                f"numba cache entry of {self._py_func.__qualname__} unreadable ({exc}); compiling it again",
+                NumbaCacheWarning,
+                stacklevel=2,
+            )
+            return None
 
 
 def kernel_jit(**options):
