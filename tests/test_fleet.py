@@ -140,9 +140,7 @@ def test_largest_changes_leave_degenerate_cases_out():
 
 
 def test_the_fleet_figure_draws_each_vehicles_st_and_greys_a_degenerate_panel(tmp_path, monkeypatch):
-    import matplotlib.pyplot as plt
-
-    from qvm.plots import fleet_st_figure
+    from qvm.plots import fleet_st_figure, layout
 
     three = pd.concat(
         [
@@ -153,7 +151,9 @@ def test_the_fleet_figure_draws_each_vehicles_st_and_greys_a_degenerate_panel(tm
     )
     three = pd.concat([three, three.assign(metric="max_travel")], ignore_index=True)
     figures = []
-    monkeypatch.setattr(plt, "close", figures.append)  # keep the figure to read what was drawn
+    save = layout.save
+    # keep the figure to read what was drawn
+    monkeypatch.setattr(layout, "save", lambda fig, path, dpi: figures.append(fig) or save(fig, path, dpi))
     flagged = {("linear", "max_travel", 20.0): "b: 0 m in every run"}
     path = fleet_st_figure(three, tmp_path / "st.png", tire="linear", title="t", dpi=40, degenerate=flagged)
     assert path.stat().st_size > 0

@@ -3,38 +3,43 @@
 on a shared layout (:mod:`.layout`) and fast collections (:mod:`.artists`).
 
 Every function takes tables as read from the results layout and writes one PNG.
+
+The functions are imported on first use (:func:`__getattr__`): a figure job imports the module it
+draws with and what that needs, not every figure's (the ride figures need scipy, for one), and no
+module imports ``matplotlib.pyplot`` (figures are files, drawn by Agg).
 """
 
-import matplotlib
+import importlib
 
-matplotlib.use("Agg")  # before pyplot is imported by the modules below: figures are files, no screen
+# the module of each public name, imported when the name is first asked for
+_MODULES = {
+    "verification_figure": "paper",
+    "speeds_figure": "paper",
+    "tire_models_figure": "paper",
+    "oat_figure": "paper",
+    "sobol_indices_figure": "sobol",
+    "sobol_s2_figure": "sobol",
+    "sobol_convergence_figure": "sobol",
+    "st_comparison_figure": "sobol",
+    "road_psd_figure": "ride",
+    "transmissibility_figure": "ride",
+    "comfort_figure": "ride",
+    "ride_sobol_figure": "ride",
+    "fleet_st_figure": "fleet",
+    "roads_st_figure": "roads",
+    "LABELS": "layout",
+}
 
-from .fleet import fleet_st_figure  # noqa: E402
-from .layout import LABELS  # noqa: E402
-from .paper import oat_figure, speeds_figure, tire_models_figure, verification_figure  # noqa: E402
-from .ride import comfort_figure, ride_sobol_figure, road_psd_figure, transmissibility_figure  # noqa: E402
-from .roads import roads_st_figure  # noqa: E402
-from .sobol import (  # noqa: E402
-    sobol_convergence_figure,
-    sobol_indices_figure,
-    sobol_s2_figure,
-    st_comparison_figure,
-)
+__all__ = list(_MODULES)
 
-__all__ = [
-    "verification_figure",
-    "speeds_figure",
-    "tire_models_figure",
-    "oat_figure",
-    "sobol_indices_figure",
-    "sobol_s2_figure",
-    "sobol_convergence_figure",
-    "st_comparison_figure",
-    "road_psd_figure",
-    "transmissibility_figure",
-    "comfort_figure",
-    "ride_sobol_figure",
-    "fleet_st_figure",
-    "roads_st_figure",
-    "LABELS",
-]
+
+def __getattr__(name):
+    if name not in _MODULES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_MODULES[name]}", __name__), name)
+    globals()[name] = value  # once imported, an ordinary attribute
+    return value
+
+
+def __dir__():
+    return sorted({*globals(), *_MODULES})

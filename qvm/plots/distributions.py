@@ -7,9 +7,9 @@ reference vehicle's value at each speed (the speeds stage) is marked by a dashed
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib import colormaps
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
@@ -43,7 +43,7 @@ def distributions_figure(runs, reference, metrics, path, *, title, dpi=120):
     fig, axes = layout.panels(
         len(metrics), len(speeds), panel=(2.7, 1.55), gap=(0.45, 0.72), margins=(0.75, 0.2, 0.95, 0.9)
     )
-    colors = plt.cm.viridis(np.linspace(0, 0.85, len(speeds)))
+    colors = colormaps["viridis"](np.linspace(0, 0.85, len(speeds)))
     for r, metric in enumerate(metrics):
         for c, (speed, color) in enumerate(zip(speeds, colors, strict=True)):
             ax = axes[r, c]

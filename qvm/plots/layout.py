@@ -5,11 +5,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 from ..store import atomic_path
 
-__all__ = ["LABELS", "STEPS", "panels", "suptitle", "bottom_legend", "save", "label"]
+__all__ = ["LABELS", "STEPS", "figure", "panels", "suptitle", "bottom_legend", "save", "label"]
 
 LABELS = {
     "z_r": ("road height z_r", "m"),
@@ -56,10 +57,20 @@ def panels(nrows, ncols, *, panel, gap=(0.0, 0.0), margins, **kwargs):
         wspace=gap_x / width,
         hspace=gap_y / height,
     )
-    fig, axes = plt.subplots(
-        nrows, ncols, figsize=(fig_width, fig_height), squeeze=False, gridspec_kw=gridspec, **kwargs
-    )
+    fig = figure((fig_width, fig_height))
+    axes = fig.subplots(nrows, ncols, squeeze=False, gridspec_kw=gridspec, **kwargs)
     return fig, axes
+
+
+def figure(size):
+    """An empty figure of ``size`` (width, height) [in], drawn by Agg.
+
+    Without pyplot, whose import costs a figure job a third of a second and whose figure registry
+    would keep every figure until closed: this one is freed with its last reference.
+    """
+    fig = Figure(figsize=size)
+    FigureCanvasAgg(fig)  # text is measured, and the PNG drawn, by Agg
+    return fig
 
 
 def suptitle(fig, text, **kwargs):
@@ -83,7 +94,6 @@ def save(fig, path, dpi):
     # larger.
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format="png", pil_kwargs={"compress_level": 1})
-    plt.close(fig)
     return Path(path)
 
 

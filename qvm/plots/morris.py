@@ -7,8 +7,8 @@ Far right: a parameter with large effects; high: effects that change over the de
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullFormatter
 
@@ -104,7 +104,7 @@ def morris_figure(table, path, *, title, dpi=120):
     speeds = sorted(table["speed_kmh"].unique())
     if len(speeds) > len(MARKERS):
         raise ValueError(f"the figure has {len(MARKERS)} speed markers; got {len(speeds)} speeds")
-    colors = dict(zip(PARAMETER_NAMES, plt.cm.tab10(np.arange(len(PARAMETER_NAMES))), strict=True))
+    colors = dict(zip(PARAMETER_NAMES, colormaps["tab10"](np.arange(len(PARAMETER_NAMES))), strict=True))
     ncols = min(3, len(metrics))
     nrows = -(-len(metrics) // ncols)
     fig, axes = layout.panels(

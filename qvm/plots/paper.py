@@ -9,8 +9,8 @@ References
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.ticker import MaxNLocator
 
 from ..parameters import PARAMETER_DESCRIPTIONS, PARAMETER_NAMES, PARAMETER_UNITS
@@ -91,7 +91,7 @@ def speeds_figure(frames, channel, path, *, title, dpi=120, static_load=None):
     """
     fig, axes = layout.panels(1, 1, panel=(7.9, 3.45), margins=(0.95, 0.15, 0.35, 0.5))
     ax = axes[0, 0]
-    colors = plt.cm.viridis(np.linspace(0, 0.85, len(frames)))
+    colors = colormaps["viridis"](np.linspace(0, 0.85, len(frames)))
     for (speed, frame), color in zip(sorted(frames.items()), colors, strict=True):
         ax.plot(frame["t"], frame[channel], color=color, lw=1.3, label=f"{speed:g} km/h")
     if static_load is not None:

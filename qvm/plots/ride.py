@@ -8,10 +8,11 @@ writes one PNG.
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib import colormaps
 from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
 from ..comfort import COMFORT_BANDS
@@ -24,9 +25,9 @@ __all__ = ["road_psd_figure", "transmissibility_figure", "comfort_figure", "ride
 
 # the ISO 8608 class limits lie a factor CLASS_HALF_WIDTH either side of the geometric means
 CLASS_HALF_WIDTH = 2.0
-CLASS_COLOURS = plt.cm.viridis(np.linspace(0, 0.85, len(ISO8608_CLASSES)))
+CLASS_COLOURS = colormaps["viridis"](np.linspace(0, 0.85, len(ISO8608_CLASSES)))
 # a comfort band's shade, least to most severe, and how far up the axes the band labels sit
-COMFORT_SHADES = plt.cm.RdYlGn_r(np.linspace(0.1, 0.9, len(COMFORT_BANDS)))
+COMFORT_SHADES = colormaps["RdYlGn_r"](np.linspace(0.1, 0.9, len(COMFORT_BANDS)))
 # a round tick closer than this (in ln) to a comfort band limit is left out: 0.3 next to 0.315
 TICK_CLEARANCE = 0.15
 # the ride metrics' axis labels
@@ -86,7 +87,7 @@ def road_psd_figure(psds, *, band, waviness, path, title, dpi=120):
     handles = [
         *ax.get_legend_handles_labels()[0],
         Line2D([], [], color="0.45", lw=0.8, ls="--"),
-        plt.Rectangle((0, 0), 1, 1, color="0.88"),
+        Rectangle((0, 0), 1, 1, color="0.88"),
     ]
     labels = [*ax.get_legend_handles_labels()[1], "class geometric mean", "class limits (x/÷ 2)"]
     ax.legend(handles, labels, fontsize=8, loc="lower left")

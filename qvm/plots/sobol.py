@@ -10,8 +10,8 @@ not drawn, take no part in any scale, and their panel says "degenerate" and why.
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.collections import LineCollection
 from matplotlib.container import ErrorbarContainer
 from matplotlib.lines import Line2D
@@ -74,7 +74,7 @@ def sobol_indices_figure(indices, path, *, title, dpi=120, degenerate=None):
     names = factors(indices["parameter"])
     x = np.arange(len(names))
     width = 0.8 / (2 * len(speeds))
-    colors = plt.cm.viridis(np.linspace(0, 0.85, len(speeds)))
+    colors = colormaps["viridis"](np.linspace(0, 0.85, len(speeds)))
     # What ax.bar(..., yerr=..., capsize=2) draws, for all bars of a kind in a panel as one
     # collection of bars and one of error bars (qvm.artists), with the limits set from the data:
     # 180 bar patches and their error bars, each an artist of its own, took most of the time.
@@ -177,7 +177,7 @@ def sobol_convergence_figure(convergence, path, *, title, dpi=120, degenerate=No
         margins=(0.95, 0.15, 0.8, 0.85),
     )
     names = factors(convergence["parameter"])
-    colors = dict(zip(names, plt.cm.tab10(np.arange(len(names))), strict=True))
+    colors = dict(zip(names, colormaps["tab10"](np.arange(len(names))), strict=True))
     # With 18 panels, autoscaling, ticks and the per-artist cost of matplotlib were most of the
     # time. So the limits are set from the data before anything is drawn; x ticks are on the
     # bottom row only, grid lines in every panel; and a panel draws its five parameters as three

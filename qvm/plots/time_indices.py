@@ -3,8 +3,8 @@ time, stacked, under that variance, with the bumps' passage marked."""
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
 
@@ -38,13 +38,13 @@ def time_indices_figure(indices_time, variance, bumps, path, *, index="S1", titl
     channels = list(dict.fromkeys(indices_time["channel"]))
     speeds = sorted(indices_time["speed_kmh"].unique())
     names = factors(indices_time["parameter"])  # the parameters, or a grouped design's groups
-    colors = dict(zip(names, plt.cm.tab10(np.arange(len(names))), strict=True))
+    colors = dict(zip(names, colormaps["tab10"](np.arange(len(names))), strict=True))
     (width, height), gap_x, gap_y = PANEL, 0.55, 0.5
     left, right, top, bottom = 0.85, 0.15, 0.75, 0.85
     fig_w = left + len(speeds) * width + (len(speeds) - 1) * gap_x + right
     row = VARIANCE_HEIGHT + height + gap_y
     fig_h = top + len(channels) * row - gap_y + bottom
-    fig = plt.figure(figsize=(fig_w, fig_h))
+    fig = layout.figure((fig_w, fig_h))
     for i, channel in enumerate(channels):
         for j, speed in enumerate(speeds):
             x0 = (left + j * (width + gap_x)) / fig_w
