@@ -53,7 +53,9 @@ def distributions_figure(runs, reference, metrics, path, *, title, dpi=120):
             if c == 0:
                 ax.set_ylabel("runs [%]", fontsize=8)
             if r == 0:
-                ax.set_title(f"{speed:g} km/h", fontsize=9, color=color)
+                # y=1.0: placed by hand, not moved clear of the y offset text (none here), which
+                # would measure every tick label of the axes first
+                ax.set_title(f"{speed:g} km/h", fontsize=9, color=color, y=1.0)
             if high - low <= DEGENERATE_TIE * max(abs(low), abs(high)):  # one value: no histogram
                 ax.set_facecolor(DEGENERATE_FACE)
                 ax.set_xticks([])

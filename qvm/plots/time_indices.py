@@ -58,7 +58,9 @@ def time_indices_figure(indices_time, variance, bumps, path, *, index="S1", titl
             case = indices_time[(indices_time["channel"] == channel) & (indices_time["speed_kmh"] == speed)]
             v = variance[variance["speed_kmh"] == speed]
             _panel(var_ax, ax, case, v, f"{channel}_var", index, colors, bumps, speed)
-            var_ax.set_title(f"{layout.LABELS[channel][0]}, {speed:g} km/h", fontsize=8.5)
+            # y=1.0: placed by hand, not moved clear of the offset text (which measures every tick
+            # label of the axes first); the offset text, at the left end, is clear of it
+            var_ax.set_title(f"{layout.LABELS[channel][0]}, {speed:g} km/h", fontsize=8.5, y=1.0)
             if j == 0:
                 unit = layout.LABELS[channel][1]
                 var_ax.set_ylabel(f"V(t)\n[({unit})²]" if "/" in unit else f"V(t)\n[{unit}²]", fontsize=7.5)
