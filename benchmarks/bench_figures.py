@@ -1,11 +1,13 @@
 """The figure jobs of the default study, timed figure by figure: prints tables, asserts nothing.
 
-Each job (``sobol_figures`` and ``sobol_time_figures`` of each tyre model, ``paper_figures``) is
-run as its script runs it, on the tables of a finished study, in a fresh interpreter of its own.
+Each job (``sobol_figures`` and ``sobol_time_figures`` of each tyre model, ``paper_figures``) runs
+its script (workflow/scripts/) with the inputs and params of its rule, on the tables of a finished
+study, in a fresh interpreter of its own.
 Times are CPU seconds (user + system), which a loaded machine inflates less than wall time:
 
 - cold: that interpreter's, start to end: start-up (the imports) and one run of the job;
 - work: the job run again in the same interpreter, the least of ``--repeat`` runs;
+  each job runs in ``--runs`` fresh interpreters, and each time is the least over them;
 - start-up: cold - work;
 - per figure: build (from the end of the previous figure, the first one's tables read) and save
   (``savefig``: draw and PNG encoding), least of the repeats, and the PNG's size.
@@ -25,6 +27,7 @@ import argparse
 import json
 import os
 import resource
+import runpy
 import subprocess
 import sys
 import tempfile
@@ -37,78 +40,82 @@ ROOT = Path(__file__).resolve().parents[1]
 # --- the worker: one job in this interpreter ------------------------------------------------------
 
 
-def _run_job(job, tire, results: Path, config: dict, vehicle: str, out: Path):
-    """The job's calls, with the arguments its rule passes (workflow/rules/report.smk)."""
-    dpi, study, n_base = config["figures"]["dpi"], config["study"], config["sobol"]["n_base"]
-    if job == "sobol_figures":
-        from qvm.figures import draw_sobol_figures
-        from qvm.plots.distributions import draw_distributions_figure
+class _Named(dict):
+    """What Snakemake hands a script as ``snakemake.input`` etc.: a mapping read by attribute."""
 
-        paths = {
-            key: str(out / f"{key}_{tire}.png") for key in ("convergence", "indices", "s2", "distributions")
+    def __getattr__(self, name):
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+
+def _snakemake(job, tire, results: Path, config: dict, vehicle: str, out: Path, log: Path):
+    """The ``snakemake`` object of the job's script: the inputs, outputs and params its rule in
+    workflow/rules/report.smk passes, on the study's tables in ``results``."""
+    dpi, study, n_base = config["figures"]["dpi"], config["study"], config["sobol"]["n_base"]
+    sobol = results / "sobol"
+    if job == "sobol_figures":
+        inputs = dict(
+            indices=sobol / "indices.parquet",
+            s2=sobol / "indices_s2.parquet",
+            convergence=sobol / "convergence.parquet",
+            sobol_metrics=sobol / "metrics.parquet",
+            metrics=results / "metrics.parquet",
+        )
+        outputs = {
+            key: out / f"{key}_{tire}.png" for key in ("convergence", "indices", "s2", "distributions")
         }
-        sobol = results / "sobol"
-        draw_sobol_figures(
-            sobol / "indices.parquet",
-            sobol / "indices_s2.parquet",
-            sobol / "convergence.parquet",
-            tire,
-            paths,
+        params = dict(
             dpi=dpi,
             title=f"{study}: Sobol indices, N = {n_base}",
-            sobol_metrics_path=sobol / "metrics.parquet",
-        )
-        draw_distributions_figure(
-            sobol / "metrics.parquet",
-            results / "metrics.parquet",
-            tire,
-            n_base,
-            config["sobol"]["metrics"],
-            paths["distributions"],
-            dpi=dpi,
-            title=f"{study}: output distributions",
+            distributions_title=f"{study}: output distributions",
+            n_base=n_base,
+            metrics=config["sobol"]["metrics"],
         )
     elif job == "sobol_time_figures":
-        from qvm.figures import draw_time_index_figure
-
         part = results / "parts" / "sobol" / "series_indices" / f"tire={tire}"
-        draw_time_index_figure(
-            part / "indices_time.parquet",
-            part / "variance_time.parquet",
-            config["road"],
-            tire,
-            str(out / f"sobol_time_{tire}.png"),
-            dpi=dpi,
-            title=f"{study}: first-order Sobol indices over time, N = {n_base}",
-        )
+        inputs = dict(time=part / "indices_time.parquet", variance=part / "variance_time.parquet")
+        outputs = dict(figure=out / f"sobol_time_{tire}.png")
+        title = f"{study}: first-order Sobol indices over time, N = {n_base}"
+        params = dict(dpi=dpi, road=config["road"], title=title)
     else:
-        from qvm.figures import draw_oat_figures, draw_speed_figures, draw_verification_figures
-        from qvm.road import road_label, road_type
+        speeds = sorted(results.glob("speeds/v*.parquet"), key=lambda path: float(path.stem[1:]))
+        inputs = dict(verification=results / "verification" / "sine.parquet", speeds=speeds)
+        inputs["oat"] = results / "oat" / "oat.parquet"
+        keys = (
+            "fig05",
+            "fig06",
+            "fig08",
+            "fig09",
+            "fig10",
+            "fig11",
+            "tire_models",
+            "fig12",
+            "fig13",
+            "fig14",
+        )
+        outputs = {key: out / f"{key}.png" for key in keys}
+        params = dict(
+            dpi=dpi,
+            amplitude=config["verification"]["amplitude"],
+            omega=config["verification"]["omega"],
+            vehicle=vehicle,
+            speeds=[path.stem[1:] for path in speeds],
+            oat_speed=config["oat"]["speed_kmh"],
+        )
 
-        verification = config["verification"]
-        draw_verification_figures(
-            results / "verification" / "sine.parquet",
-            str(out / "fig05.png"),
-            str(out / "fig06.png"),
-            dpi=dpi,
-            amplitude=verification["amplitude"],
-            omega=verification["omega"],
-        )
-        speeds = sorted(results.glob("speeds/v*.parquet"), key=lambda p: float(p.stem[1:]))
-        road = config["road"]
-        draw_speed_figures(
-            vehicle,
-            {p.stem[1:]: p for p in speeds},
-            {key: str(out / f"{key}.png") for key in ("fig08", "fig09", "fig10", "fig11", "tire_models")},
-            dpi=dpi,
-            road=None if road_type(road) == "bumps" else road_label(road),
-        )
-        draw_oat_figures(
-            results / "oat" / "oat.parquet",
-            config["oat"]["speed_kmh"],
-            {key: str(out / f"{key}.png") for key in ("fig12", "fig13", "fig14")},
-            dpi=dpi,
-        )
+    def strings(mapping):  # paths as Snakemake passes them
+        return _Named({k: [str(p) for p in v] if isinstance(v, list) else str(v) for k, v in mapping.items()})
+
+    return _Named(
+        input=strings(inputs),
+        output=strings(outputs),
+        params=_Named(params),
+        wildcards=_Named(tire=tire),
+        log=[str(log)],
+        config=config,
+    )
 
 
 def worker(args):
@@ -120,8 +127,15 @@ def worker(args):
         vehicle = config["vehicle"]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    results = Path(args.results)
-    run = lambda: _run_job(args.job, args.tire, results, config, vehicle, out)  # noqa: E731
+    snakemake = _snakemake(args.job, args.tire, Path(args.results), config, vehicle, out, out / "job.log")
+    script = str(Path(os.environ["PYTHONPATH"]) / "workflow" / "scripts" / f"{args.job}.py")
+    stderr = sys.stderr
+
+    def run():  # the job's script, as Snakemake runs it (which sends stderr to the job's log)
+        runpy.run_path(script, init_globals=dict(snakemake=snakemake), run_name="__main__")
+        sys.stderr.close()
+        sys.stderr = stderr
+
     run()  # cold: the parent times this interpreter from start to end
 
     from qvm.plots import layout
@@ -163,29 +177,53 @@ JOBS = [("sobol_figures", "linear"), ("sobol_figures", "liftoff")]
 JOBS += [("sobol_time_figures", "linear"), ("sobol_time_figures", "liftoff"), ("paper_figures", "")]
 
 
-def measure(tree: Path, args, out: Path) -> dict:
+def _worker_run(tree: Path, job, tire, args, out: Path) -> dict:
+    """One fresh interpreter running ``job`` on the code of ``tree``: its times."""
+    command = [sys.executable, __file__, "--worker", "--job", job, "--tire", tire]
+    command += ["--results", args.results, "--config", args.config, "--out", str(out / f"{job}_{tire}")]
+    command += ["--repeat", str(args.repeat)]
     env = dict(os.environ, PYTHONPATH=str(tree))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=tempfile.gettempdir())
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if done.returncode:
+        sys.exit(f"{job} {tire} failed on {tree}:\n{done.stderr}")
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    result["cold"] = cpu - result["total_warm"]  # start-up and the first run only
+    return result
+
+
+def measure(trees: dict, args, out: Path) -> dict:
+    """Every job on every tree, ``--runs`` times, the trees taking turns (a load that changes
+    during the benchmark then weighs on both): the least of each time."""
+    runs = {name: {} for name in trees}
+    for _ in range(args.runs):
+        for job, tire in JOBS:
+            for name, tree in trees.items():
+                result = _worker_run(tree, job, tire, args, out / name.replace(" ", "_"))
+                runs[name].setdefault(f"{job} {tire}".strip(), []).append(result)
     found = {}
-    for job, tire in JOBS:
-        command = [sys.executable, __file__, "--worker", "--job", job, "--tire", tire]
-        command += ["--results", args.results, "--config", args.config, "--out", str(out / f"{job}_{tire}")]
-        command += ["--repeat", str(args.repeat)]
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=tempfile.gettempdir())
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        if done.returncode:
-            sys.exit(f"{job} {tire} failed on {tree}:\n{done.stderr}")
-        result = json.loads(done.stdout.strip().splitlines()[-1])
-        # cold: start-up and one run; the warm runs after it are not part of it
-        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-        result["cold"] = cpu - result["total_warm"]
-        found[f"{job} {tire}".strip()] = result
+    for name, jobs in runs.items():
+        found[name] = {}
+        for key, results in jobs.items():
+            best = dict(cold=min(r["cold"] for r in results), work=min(r["work"] for r in results))
+            best["figures"] = {
+                figure: {
+                    field: min(r["figures"][figure][field] for r in results)
+                    for field in ("build", "save", "kb")
+                }
+                for figure in results[0]["figures"]
+            }
+            found[name][key] = best
     return found
 
 
 def _export(rev: str, dest: Path) -> Path:
     dest.mkdir(parents=True)
-    archive = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "qvm"], capture_output=True, check=True)
+    archive = subprocess.run(
+        ["git", "-C", str(ROOT), "archive", rev, "qvm", "workflow/scripts"], capture_output=True, check=True
+    )
     subprocess.run(["tar", "-x", "-C", str(dest)], input=archive.stdout, check=True)
     return dest
 
@@ -242,7 +280,8 @@ def main():
     parser.add_argument("--results", default=str(ROOT / "results" / "lajqi2012"), help="a finished study")
     parser.add_argument("--config", default=str(ROOT / "config" / "config.yaml"), help="its config")
     parser.add_argument("--baseline", help="git revision to compare with")
-    parser.add_argument("--repeat", type=int, default=3, help="warm runs per job")
+    parser.add_argument("--repeat", type=int, default=3, help="warm runs per interpreter")
+    parser.add_argument("--runs", type=int, default=3, help="fresh interpreters per job")
     parser.add_argument("--out", help="where the figures go (default: a temporary directory)")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--job", help=argparse.SUPPRESS)
@@ -254,11 +293,10 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(args.out or tmp)
         print(f"{os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}; results: {args.results}")
-        runs = {"this tree": measure(ROOT, args, out / "this")}
+        trees = {"this tree": ROOT}
         if args.baseline:
-            baseline = _export(args.baseline, Path(tmp) / "baseline")
-            runs[args.baseline] = measure(baseline, args, out / "baseline")
-        report(runs)
+            trees[args.baseline] = _export(args.baseline, Path(tmp) / "baseline")
+        report(measure(trees, args, out))
         print(f"\nload average after: {os.getloadavg()[0]:.2f} (timings on a shared machine vary)")
 
 

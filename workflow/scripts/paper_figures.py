@@ -1,8 +1,13 @@
 # The paper's figures in one job: qvm.figures.draw_verification_figures, draw_speed_figures and
 # draw_oat_figures.
+import gc
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
+# A figure is thousands of small objects in reference cycles: with Python's default thresholds the
+# collector ran hundreds of times a job, a tenth of its time. Collected less often: about 80 MB
+# more at the peak.
+gc.set_threshold(10_000, 50, 100)
 
 from qvm.figures import draw_oat_figures, draw_speed_figures, draw_verification_figures  # noqa: E402
 from qvm.road import road_label, road_type  # noqa: E402

@@ -1,8 +1,13 @@
 # Sobol index charts and the output distributions: qvm.figures.draw_sobol_figures and
 # qvm.plots.distributions.draw_distributions_figure.
+import gc
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
+# A figure is thousands of small objects in reference cycles: with Python's default thresholds the
+# collector ran hundreds of times a job, a tenth of its time. Collected less often: about 80 MB
+# more at the peak.
+gc.set_threshold(10_000, 50, 100)
 
 from qvm.figures import draw_sobol_figures  # noqa: E402
 from qvm.plots.distributions import draw_distributions_figure  # noqa: E402

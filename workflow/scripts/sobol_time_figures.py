@@ -1,7 +1,12 @@
 # Time-resolved Sobol indices over the channels' variance: qvm.figures.draw_time_index_figure.
+import gc
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
+# A figure is thousands of small objects in reference cycles: with Python's default thresholds the
+# collector ran hundreds of times a job, a tenth of its time. Collected less often: about 80 MB
+# more at the peak.
+gc.set_threshold(10_000, 50, 100)
 
 from qvm.figures import draw_time_index_figure  # noqa: E402
 
