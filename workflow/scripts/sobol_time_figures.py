@@ -4,8 +4,8 @@ import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 # A figure is thousands of small objects in reference cycles: with Python's default thresholds the
-# collector ran hundreds of times a job, a tenth of its time. Collected less often: about 80 MB
-# more at the peak.
+# collector ran hundreds of times a job, a tenth of its time. Collected less often: about 15 MB
+# more at the peak (sobol_figures 255 -> 270 MB, paper_figures 347 -> 362 MB).
 gc.set_threshold(10_000, 50, 100)
 
 from qvm.figures import draw_time_index_figure  # noqa: E402
