@@ -7,9 +7,9 @@ reference vehicle's value at each speed (the speeds stage) is marked by a dashed
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib import colormaps
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
@@ -43,7 +43,7 @@ def distributions_figure(runs, reference, metrics, path, *, title, dpi=120):
     fig, axes = layout.panels(
         len(metrics), len(speeds), panel=(2.7, 1.55), gap=(0.45, 0.72), margins=(0.75, 0.2, 0.95, 0.9)
     )
-    colors = plt.cm.viridis(np.linspace(0, 0.85, len(speeds)))
+    colors = colormaps["viridis"](np.linspace(0, 0.85, len(speeds)))
     for r, metric in enumerate(metrics):
         for c, (speed, color) in enumerate(zip(speeds, colors, strict=True)):
             ax = axes[r, c]
@@ -53,7 +53,9 @@ def distributions_figure(runs, reference, metrics, path, *, title, dpi=120):
             if c == 0:
                 ax.set_ylabel("runs [%]", fontsize=8)
             if r == 0:
-                ax.set_title(f"{speed:g} km/h", fontsize=9, color=color)
+                # y=1.0: placed by hand, not moved clear of the y offset text (none here), which
+                # would measure every tick label of the axes first
+                ax.set_title(f"{speed:g} km/h", fontsize=9, color=color, y=1.0)
             if high - low <= DEGENERATE_TIE * max(abs(low), abs(high)):  # one value: no histogram
                 ax.set_facecolor(DEGENERATE_FACE)
                 ax.set_xticks([])
