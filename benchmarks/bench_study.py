@@ -289,14 +289,7 @@ def analysis_seconds(overrides: dict) -> dict:
     cases = len(sobol["time_channels"]) * len(config["speeds_kmh"]) * len(config["tire_models"])
 
     def one_case():
-        indices = SeriesIndices(
-            problem,
-            n_samples,
-            second_order=sobol["second_order"],
-            num_resamples=sobol["bootstrap"],
-            conf_level=sobol["confidence"],
-            seed=sobol["bootstrap_seed"],
-        )
+        indices = SeriesIndices.from_config(problem, n_samples, sobol)
         indices.add(Y)
         indices.aggregated()
 

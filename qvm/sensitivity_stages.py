@@ -180,17 +180,7 @@ def _series_case(dataset, channels, problem, sobol, n_samples, ids) -> tuple[lis
     row_bytes = sum(schema.field(c).type.byte_width for c in channels if c in schema.names) or 8
     block = max(1, int(SERIES_BLOCK_BYTES // (row_bytes * n_samples)))  # time points per pass
     names = factor_names(problem)  # with groups, the groups
-    indices = {
-        channel: SeriesIndices(
-            problem,
-            n_samples,
-            second_order=sobol["second_order"],
-            num_resamples=sobol["bootstrap"],
-            conf_level=sobol["confidence"],
-            seed=sobol["bootstrap_seed"],
-        )
-        for channel in channels
-    }
+    indices = {channel: SeriesIndices.from_config(problem, n_samples, sobol) for channel in channels}
     parts = {channel: [] for channel in channels}
     for lo in range(0, grid.size, block):
         Y = read_series_block(dataset, channels, n_samples, grid, lo, min(lo + block, grid.size))

@@ -98,6 +98,19 @@ class SeriesIndices:
         self._point = np.zeros(2 * D + 1)
         self._resampled = np.zeros((num_resamples, 2 * D + 1))
 
+    @classmethod
+    def from_config(cls, problem, n_samples, sobol: dict) -> SeriesIndices:
+        """The analysis a study's ``sobol`` config asks for: its ``second_order`` design,
+        ``bootstrap`` resamples, ``confidence`` and ``bootstrap_seed``."""
+        return cls(
+            problem,
+            n_samples,
+            second_order=sobol["second_order"],
+            num_resamples=sobol["bootstrap"],
+            conf_level=sobol["confidence"],
+            seed=sobol["bootstrap_seed"],
+        )
+
     def add(self, Y) -> dict:
         """Indices at the time points of one block; accumulates the block into the aggregate.
 
