@@ -43,6 +43,7 @@ __all__ = [
     "stored_points",
     "series_batch_runs",
     "sobol_chunk_peak_mb",
+    "sobol_indices_peak_mb",
     "sobol_chunk_resources",
     "job_request",
     "study_bytes",
@@ -57,6 +58,13 @@ MB_PER_SAMPLE = 0.001  # [MB] per run of the chunk: the solver's per-run arrays 
 # [s] per run and time step on 2 threads, the slowest integration path (the events method of a
 # nonlinear suspension, 145 ns measured) with margin; the linear tyre takes 19 ns, lift-off 51 ns
 SECONDS_PER_STEP = 3e-7
+# The sobol_indices job holds every run's metrics (gathered, then as the analysis's frames) and,
+# during each analysis, the bootstrap's resample indices (N x R int64). Measured max RSS (its
+# benchmark file; series off; the paper's 5 parameters, 3 speeds, 2 tyre models, 6 metrics, R =
+# 500): 206-213 MB at N = 1024, 274 MB at 4096, 439 MB at 16384, 1620 MB at 65536. Fitted on the
+# first, second and last; 16384 is overestimated by 24 % (its ~1 s samples may miss the peak).
+ANALYSIS_BASE_MB = 185  # [MB] interpreter, pandas/pyarrow, qvm
+ANALYSIS_BYTES_PER_VALUE = 27.6  # [B] per value of the gathered metrics table (~3.5 float64 copies)
 MEMORY_MARGIN = 1.5  # requested / calibrated peak memory
 MEMORY_STEP_MB = 256  # [MB] requests are whole steps of this
 RUNTIME_MARGIN = 10  # requested / estimated kernel time
@@ -232,9 +240,24 @@ def _ride_values(config: dict) -> int:
     return ride_stored_values(config)
 
 
+def sobol_indices_peak_mb(config: dict) -> float:
+    """Calibrated peak memory [MB] of the ``sobol_indices`` job, the analysis of every metric.
+
+    :data:`ANALYSIS_BASE_MB` + :data:`ANALYSIS_BYTES_PER_VALUE` per value of the gathered metrics
+    (runs x (metrics + the sample, speed and tyre columns)) + the bootstrap's resample indices of
+    one analysis (N x ``sobol.bootstrap`` int64).
+    """
+    sobol = config["sobol"]
+    runs = _n_samples(sobol, design_factors(config)) * len(config["speeds_kmh"]) * len(config["tire_models"])
+    values = runs * (len(sobol["metrics"]) + 3)
+    resamples = 8 * sobol["n_base"] * sobol["bootstrap"]
+    return ANALYSIS_BASE_MB + (ANALYSIS_BYTES_PER_VALUE * values + resamples) / 1e6
+
+
 def _largest_job_mb(config: dict) -> float:
-    """Calibrated peak memory of the study's largest job: a Sobol chunk or a ride Sobol chunk. [MB]"""
-    peak = sobol_chunk_peak_mb(config)
+    """Calibrated peak memory of the study's largest job: a Sobol chunk, the Sobol analysis, or a
+    ride Sobol chunk. [MB]"""
+    peak = max(sobol_chunk_peak_mb(config), sobol_indices_peak_mb(config))
     if config["ride"].get("classes"):
         from .ride_study import ride_sobol_chunk_peak_mb
 

@@ -118,6 +118,17 @@ def test_the_modules_the_snakefile_imports_leave_the_heavy_ones_to_the_jobs():
     assert out.stdout.strip() == "[]"
 
 
+def test_the_largest_job_of_a_large_metrics_only_study_is_the_analysis(paper_config, tmp_path):
+    # measured (benchmarks/bench_study.py --n 65536 --timeseries off --no-breakdown): the chunk
+    # jobs peak at 339 MB, the analysis job, which holds every run's metrics, at 1.62 GB
+    config = copy.deepcopy(paper_config)
+    config["sobol"].update(n_base=65536, timeseries_rate_hz=0)
+    assert resources.sobol_chunk_peak_mb(config) == pytest.approx(339, rel=0.1)
+    assert resources.sobol_indices_peak_mb(config) == pytest.approx(1620, rel=0.1)
+    line, _ = resources.disk_check(config, tmp_path / "results" / "lajqi2012")
+    assert line.endswith(f"largest job ~{resources.sobol_indices_peak_mb(config):.0f} MB")
+
+
 def test_a_study_too_large_for_the_free_space_is_refused_naming_its_keys(paper_config, tmp_path, monkeypatch):
     free = resources.study_bytes(paper_config).total  # fits, but not with the margin
     monkeypatch.setattr(resources.shutil, "disk_usage", lambda path: shutil_usage(free))
