@@ -127,6 +127,9 @@ def test_the_largest_job_of_a_large_metrics_only_study_is_the_analysis(paper_con
     assert resources.sobol_indices_peak_mb(config) == pytest.approx(1620, rel=0.1)
     line, _ = resources.disk_check(config, tmp_path / "results" / "lajqi2012")
     assert line.endswith(f"largest job ~{resources.sobol_indices_peak_mb(config):.0f} MB")
+    # and the analysis job asks for it with the chunks' margin (workflow/rules/sobol.smk)
+    assert resources.job_request(resources.sobol_indices_peak_mb(config), 0)["mem_mb"] == 2560
+    assert resources.job_request(resources.sobol_indices_peak_mb(paper_config), 0)["mem_mb"] == 512
 
 
 def test_a_study_too_large_for_the_free_space_is_refused_naming_its_keys(paper_config, tmp_path, monkeypatch):

@@ -154,3 +154,9 @@ def sobol_chunk_mem_mb(wildcards, attempt):
 
 def sobol_chunk_runtime(wildcards, attempt):
     return qvm.resources.sobol_chunk_resources(config, attempt)["runtime"]
+
+
+# sobol_indices holds every run's metrics: its memory grows with N (qvm.resources.sobol_indices_peak_mb)
+def sobol_indices_mem_mb(wildcards, attempt):
+    peak = qvm.resources.sobol_indices_peak_mb(config)
+    return qvm.resources.job_request(peak, 0, attempt)["mem_mb"]

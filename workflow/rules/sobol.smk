@@ -80,6 +80,8 @@ rule sobol_indices:
     priority: 10
     conda:
         "../envs/qvm.yaml"
+    resources:
+        mem_mb=sobol_indices_mem_mb,
     params:
         vehicle=config["vehicle"],
         vehicle_data=vehicle_part("ranges"),
