@@ -12,6 +12,8 @@ $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip "setuptools>=77"
 	$(BIN)/python -m pip install --quiet -c constraints.txt -e '.[test,dev,mlflow]'
+	# numba compiles the solver's kernels once, here, not in the first study's jobs side by side
+	$(BIN)/python -m qvm.solve.warm
 	touch $(STAMP)
 
 STUDY ?= lajqi2012

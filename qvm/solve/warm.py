@@ -1,0 +1,39 @@
+"""Compile, or load from numba's cache, the kernels a study of the paper's vehicle runs.
+
+``python -m qvm.solve.warm`` (``make`` runs it after installing): the exact kernel with its
+channels (every tyre model, metrics only or with series) and the RK4 kernel of the paper's
+verification, and the channels in float64 and float32. Without it, the first study on a fresh checkout compiles them in its first jobs,
+several of them at once, each the same kernels. A vehicle with nonlinear elements compiles the
+events kernel on its first use, as before. Prints the seconds it took to stderr.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+__all__ = ["warm"]
+
+
+def warm() -> float:
+    """Run each kernel of the paper's study once on a few steps; returns the seconds taken."""
+    from ..parameters import LAJQI2012
+    from ..road import CosineBumps, SineInTime
+    from .ivp import simulate
+
+    start = time.perf_counter()
+    flat = CosineBumps.from_config({"length": 5.0, "bumps": []})
+    for tire in ("linear", "liftoff"):
+        result = simulate(
+            LAJQI2012, flat, 10, dt=1e-3, duration=0.01, tire=tire, keep_states=True, decimate=5
+        )
+        for dtype in (np.float64, np.float32):  # the paper's series; the Sobol series (qvm.study)
+            result.channels(dtype=dtype)
+    simulate(LAJQI2012, SineInTime(0.1, 2.0), dt=1e-3, duration=0.01, method="rk4", road_input="sampled")
+    return time.perf_counter() - start
+
+
+if __name__ == "__main__":
+    print(f"qvm: the solver's kernels are ready ({warm():.0f} s)", file=sys.stderr)
