@@ -25,11 +25,11 @@ import time
 import numba
 import numpy as np
 
-from qvm.parameters import load_vehicle
+from qvm.measures.spectral import settling_time, stationary_rms
 from qvm.road import ISO8608Road
-from qvm.sensitivity import problem_from_spec, sobol_design, sobol_indices
+from qvm.sensitivity.sobol import problem_from_spec, sobol_design, sobol_indices
 from qvm.solve import simulate
-from qvm.spectral import settling_time, stationary_rms
+from qvm.vehicle.parameters import load_vehicle
 
 METRICS = ("rms_weighted_body_acc", "dlc", "rms_travel")
 

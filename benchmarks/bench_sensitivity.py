@@ -2,7 +2,7 @@
 
 Both estimate S1, ST and S2 with bootstrap intervals from the same design (Sobol G function,
 5 parameters, second order); the ratio of their best wall times is what the docstring of
-``qvm.sensitivity._bootstrap`` quotes. Pin BLAS to one thread for figures that hold up under
+``qvm.sensitivity.sobol._bootstrap`` quotes. Pin BLAS to one thread for figures that hold up under
 load: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/bench_sensitivity.py``.
 """
 
@@ -15,7 +15,7 @@ import numpy as np
 from SALib.analyze import sobol as salib_sobol
 from SALib.test_functions import Sobol_G
 
-from qvm.sensitivity import sobol_design, sobol_indices
+from qvm.sensitivity.sobol import sobol_design, sobol_indices
 
 G_COEFFICIENTS = np.array([0.0, 1.0, 4.5, 9.0, 99.0])  # Sobol G: x1 dominates, x5 is inert
 

@@ -2,7 +2,7 @@
 
 Reads a study's Sobol series (``<results>/sobol/timeseries/speed_kmh=*/tire=<model>/``, as the
 ``sobol_series_indices`` job does) and times, per speed, the two phases of
-``qvm.sensitivity_stages.analyze_sobol_series`` both ways, alternating, best of ``--repeats``:
+``qvm.stages.sensitivity.analyze_sobol_series`` both ways, alternating, best of ``--repeats``:
 
 - *read*: every channel of every run into memory. Before: a pass over the parts per channel,
   each value placed by ``searchsorted`` and a scatter (kept below as ``old_read``). Now:
@@ -31,10 +31,10 @@ from statistics import NormalDist
 import numpy as np
 import pyarrow.dataset as ds
 
-from qvm.parameters import load_vehicle
-from qvm.sensitivity import _resampled_ratios, design_runs, sobol_problem
-from qvm.sensitivity_stages import _time_grid, read_series_block
-from qvm.sensitivity_time import SeriesIndices
+from qvm.sensitivity.series import SeriesIndices
+from qvm.sensitivity.sobol import _resampled_ratios, design_runs, sobol_problem
+from qvm.stages.sensitivity import _time_grid, read_series_block
+from qvm.vehicle.parameters import load_vehicle
 
 
 def old_read(dataset, channel, n_samples, grid, lo, hi):
@@ -53,7 +53,7 @@ def old_read(dataset, channel, n_samples, grid, lo, hi):
 
 
 def old_resampled_moments(A, B, AB, r):
-    """The previous ``qvm.sensitivity._resampled_moments`` (without S2): counts per 64 resamples."""
+    """The previous ``qvm.sensitivity.sobol._resampled_moments`` (without S2): counts per 64 resamples."""
     N, D, T = AB.shape
     terms = [A, B, A * A, B * B]
     terms += [B * (AB[:, j] - A) for j in range(D)]

@@ -49,11 +49,11 @@ import scipy.linalg
 import scipy.signal
 
 import qvm
-from qvm.model import state_matrices
-from qvm.parameters import LAJQI2012, Damper, Stop, Suspension
+from qvm.kernels.layout import LANES
 from qvm.solve import foh, time_grid
 from qvm.solve.exact import exact_kernel
-from qvm.solve.layout import LANES
+from qvm.vehicle.model import state_matrices
+from qvm.vehicle.parameters import LAJQI2012, Damper, Stop, Suspension
 
 SPEED_KMH = 20.0
 DT = 1e-3
@@ -344,7 +344,7 @@ def main(argv=None):
         compile_rows,
         note=[
             f"numba threading layer: {numba.threading_layer()}",
-            "the fresh compile reuses the already-compiled inlined metric helpers of qvm.outputs",
+            "the fresh compile reuses the already-compiled inlined metric helpers of qvm.measures.outputs",
         ],
     )
 

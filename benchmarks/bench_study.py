@@ -178,13 +178,13 @@ def arithmetic_seconds(overrides: dict, threads: int) -> dict:
     import numba
     import numpy as np
 
-    from qvm.config import decimation, load_config
-    from qvm.parameters import PARAMETER_NAMES, load_vehicle
-    from qvm.resources import series_batch_runs, stored_points
     from qvm.road import CosineBumps, SineInTime
-    from qvm.sensitivity import oat_design, problem_from_spec, sobol_design
+    from qvm.sensitivity.sobol import oat_design, problem_from_spec, sobol_design
     from qvm.solve import simulate
-    from qvm.study import METRICS_BATCH_RUNS
+    from qvm.stages.paper import METRICS_BATCH_RUNS
+    from qvm.study.config import decimation, load_config
+    from qvm.study.resources import series_batch_runs, stored_points
+    from qvm.vehicle.parameters import PARAMETER_NAMES, load_vehicle
 
     cwd = os.getcwd()
     os.chdir(ROOT)  # the config's vehicle path is relative to the project
@@ -261,16 +261,16 @@ def analysis_seconds(overrides: dict) -> dict:
     """One-thread seconds of the study's time-resolved Sobol analysis, in this process.
 
     The arithmetic of the ``sobol_series_indices`` jobs without their reading: the same
-    estimators and bootstrap (:class:`qvm.sensitivity_time.SeriesIndices`, ``sobol.bootstrap``
+    estimators and bootstrap (:class:`qvm.sensitivity.series.SeriesIndices`, ``sobol.bootstrap``
     resamples) on an output of the stored series' shape (every run of the design at every stored
     time), once, times the number of (channel, speed, tyre model) cases. 0 without series.
     """
     import numpy as np
 
-    from qvm.config import decimation, load_config
-    from qvm.parameters import load_vehicle
-    from qvm.sensitivity import design_runs, sobol_problem
-    from qvm.sensitivity_time import SeriesIndices
+    from qvm.sensitivity.series import SeriesIndices
+    from qvm.sensitivity.sobol import design_runs, sobol_problem
+    from qvm.study.config import decimation, load_config
+    from qvm.vehicle.parameters import load_vehicle
 
     cwd = os.getcwd()
     os.chdir(ROOT)
@@ -317,7 +317,7 @@ def startup_seconds(script: str, repeats: int = 3) -> dict:
     code = "import snakemake.script\n" + _script_imports(ROOT / "workflow" / "scripts" / f"{script}.py")
     if script in SIMULATING:
         code += (
-            "\nfrom qvm.solve import simulate\nfrom qvm.road import CosineBumps\nfrom qvm.parameters import LAJQI2012"
+            "\nfrom qvm.solve import simulate\nfrom qvm.road import CosineBumps\nfrom qvm.vehicle.parameters import LAJQI2012"
             "\nfor tire in ('linear', 'liftoff'):"
             "\n    simulate(LAJQI2012, CosineBumps.from_config({'length': 5.0, 'bumps': []}), 10, dt=1e-3,"
             " duration=0.01, tire=tire, decimate=5)"

@@ -1,6 +1,6 @@
 """qvm: quarter-vehicle suspension model, batched simulation and sensitivity analysis.
 
-The names below are imported on first use (PEP 562), so that ``import qvm.config`` or a
+The names below are imported on first use (PEP 562), so that ``import qvm.study.config`` or a
 workflow job that only reads tables does not pay for numba and the solver.
 """
 
@@ -13,25 +13,25 @@ except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0+unknown"
 
 _EXPORTS = {
-    "PARAMETER_NAMES": "parameters",
-    "Vehicle": "parameters",
-    "VehicleSpec": "parameters",
-    "as_batch": "parameters",
-    "load_vehicle": "parameters",
-    "state_matrices": "model",
-    "static_tire_load": "model",
-    "static_deflection": "model",
-    "modes": "model",
-    "frequency_response": "model",
+    "PARAMETER_NAMES": "vehicle.parameters",
+    "Vehicle": "vehicle.parameters",
+    "VehicleSpec": "vehicle.parameters",
+    "as_batch": "vehicle.parameters",
+    "load_vehicle": "vehicle.parameters",
+    "state_matrices": "vehicle.model",
+    "static_tire_load": "vehicle.model",
+    "static_deflection": "vehicle.model",
+    "modes": "vehicle.model",
+    "frequency_response": "vehicle.model",
     "CosineBumps": "road",
     "SampledProfile": "road",
     "SineInTime": "road",
     "paper_road": "road",
     "ISO8608Road": "road",
     "ISO8608Spectrum": "road",
-    "stationary_rms": "spectral",
-    "comfort_metrics": "comfort",
-    "comfort_label": "comfort",
+    "stationary_rms": "measures.spectral",
+    "comfort_metrics": "measures.comfort",
+    "comfort_label": "measures.comfort",
     "SimulationResult": "solve",
     "simulate": "solve",
 }

@@ -16,8 +16,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .columns import CHANNEL_UNITS, METRIC_UNITS, RIDE_METRIC_UNITS
-from .parameters import PARAMETER_UNITS
+from qvm.measures.columns import CHANNEL_UNITS, METRIC_UNITS, RIDE_METRIC_UNITS
+from qvm.vehicle.parameters import PARAMETER_UNITS
 
 __all__ = ["UNITS", "write_table", "TableWriter", "concat_tables", "read_table", "read_units", "atomic_path"]
 

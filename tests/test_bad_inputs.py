@@ -5,8 +5,8 @@ Layout: ``config/*.yaml`` study configs, ``vehicle/*.yaml`` vehicle files, ``roa
 profiles, each refused; ``implausible/*.yaml`` vehicle files that load but warn
 (PlausibilityWarning) because a magnitude looks like a unit slip. The first line of each file
 says what is wrong with it; the tables below say what its message must contain besides its path.
-Configs go through :func:`qvm.config.load_config` (and a few through Snakemake itself), vehicle
-files through :func:`qvm.parameters.load_vehicle` and ``qvm simulate --vehicle``, road files
+Configs go through :func:`qvm.study.config.load_config` (and a few through Snakemake itself), vehicle
+files through :func:`qvm.vehicle.parameters.load_vehicle` and ``qvm simulate --vehicle``, road files
 through :meth:`qvm.road.SampledProfile.from_csv` and ``qvm simulate --road``.
 """
 
@@ -18,11 +18,12 @@ from pathlib import Path
 
 import pytest
 
-from qvm.cli import main
-from qvm.config import ConfigError, load_config
-from qvm.config_sources import ConfigSources, resolve
-from qvm.parameters import PlausibilityWarning, VehicleFileError, load_vehicle
+from qvm.cli.main import main
 from qvm.road import RoadError, SampledProfile
+from qvm.study.config import ConfigError, load_config
+from qvm.stages.checks import resolve
+from qvm.study.sources import ConfigSources
+from qvm.vehicle.parameters import PlausibilityWarning, VehicleFileError, load_vehicle
 
 ROOT = Path(__file__).resolve().parents[1]
 BAD = Path(__file__).resolve().parent / "data" / "bad"
@@ -105,7 +106,7 @@ CONFIG_ERRORS = {
         "key 'road'",
         "road.length = 20.0 m is shorter than the end of the last bump",
     ],
-    # road types (qvm.road.road_from_config) and a roads study (qvm.roads_study)
+    # road types (qvm.road.road_from_config) and a roads study (qvm.stages.roads)
     "road_type_unknown": ["key 'road.type'", "'gravel' is not one of ['bumps', 'iso8608', 'csv']"],
     "road_seed_on_bumps": ["key 'road'", "type bumps (the default)", "'seed' belongs to type iso8608"],
     "road_iso_no_seed": ["key 'road'", "type iso8608 needs 'seed'", "e.g. {length: 1000, seed: 7}"],
@@ -233,15 +234,15 @@ IMPLAUSIBLE = {
 
 # configs that also go through Snakemake: refused at parse time, before any job
 SNAKEMAKE_CASES = {
-    # caught by qvm.config.validate_schema, called by qvm.config_sources.resolve from
+    # caught by qvm.study.config.validate_schema, called by qvm.stages.checks.resolve from
     # workflow/rules/common.smk (the only validation of the config: the schema's type checker
     # refuses NaN)
     "dt_nan": ["'simulation.dt' = nan", "must be a finite number"],
     "speed_zero": ["key 'speeds_kmh.0'", "less than or equal to the minimum of 0"],
-    # caught by qvm.config.check_study, called next
+    # caught by qvm.study.config.check_study, called next
     "vehicle_file_bad": ["key 'vehicle'", "negative_mass.yaml", "'parameters.m_s'"],
     "road_iso_too_short": ["key 'road.length' = 100 m is shorter than the run", "road.length >= 134 m"],
-    # a roads study: caught by qvm.roads_study.road_members from workflow/rules/roads.smk,
+    # a roads study: caught by qvm.stages.roads.road_members from workflow/rules/roads.smk,
     # before any road's module is read
     "roads_with_road": ["key 'road' is set next to 'roads'"],
     "roads_bad_name": ["key 'roads'", "'iso c/2' does not match"],

@@ -15,14 +15,14 @@ import yaml
 from packaging.requirements import Requirement
 
 from qvm import schemas
-from qvm.cli import build_parser, main
-from qvm.columns import METRIC_UNITS
-from qvm.commands.common import check_speeds
-from qvm.outputs import METRIC_NAMES
-from qvm.parameters import LAJQI2012
+from qvm.cli.common import check_speeds
+from qvm.cli.main import build_parser, main
+from qvm.measures.columns import METRIC_UNITS
+from qvm.measures.outputs import METRIC_NAMES
 from qvm.road import SineInTime, paper_road
 from qvm.solve import simulate
 from qvm.store import read_table, read_units
+from qvm.vehicle.parameters import LAJQI2012
 
 # docs/design.md, section 2, in order
 DESIGN_COLUMNS = ["t", "z_r", "z_u", "z_s", "v_u", "v_s", "a_u", "a_s", "f_tire", "f_z", "travel"]
@@ -180,7 +180,7 @@ def test_the_workflow_and_table_jobs_import_without_numba():
     # the Snakefile imports these and so do the jobs that only read tables or draw figures, and
     # qvm check and qvm runs; numba and its start-up belong to the jobs that simulate
     code = (
-        "import sys, qvm, qvm.config, qvm.study, qvm.store, qvm.runs, qvm.plots, qvm.sensitivity, qvm.cli;"
+        "import sys, qvm, qvm.study.config, qvm.stages.paper, qvm.store, qvm.runs, qvm.plots, qvm.sensitivity.sobol, qvm.cli.main;"
         "print('numba' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -328,7 +328,7 @@ def test_check_and_json_from_an_installed_wheel(repo_root, tmp_path):
     env = {**os.environ, "PYTHONPATH": str(target)}
 
     def run(*argv):
-        code = f"import sys, qvm; from qvm.cli import main; print(qvm.__file__, file=sys.stderr); sys.exit(main({list(argv)!r}))"
+        code = f"import sys, qvm; from qvm.cli.main import main; print(qvm.__file__, file=sys.stderr); sys.exit(main({list(argv)!r}))"
         return subprocess.run(
             [sys.executable, "-c", code], cwd=empty, env=env, capture_output=True, text=True
         )
@@ -366,7 +366,7 @@ def test_simulate_prints_no_progress_for_a_short_batch(capsys):
 
 
 def test_check_applies_the_ride_stage_rules(repo_root, tmp_path, monkeypatch, capsys):
-    # the cross-key rules of the ride key run in qvm check as in the workflow (qvm.config.check_study)
+    # the cross-key rules of the ride key run in qvm check as in the workflow (qvm.study.config.check_study)
     study = tmp_path / "ride.yaml"
     study.write_text("study: ride\nride: {classes: [C], n_base: 100}\n")
     monkeypatch.chdir(tmp_path)
@@ -377,7 +377,7 @@ def test_check_applies_the_ride_stage_rules(repo_root, tmp_path, monkeypatch, ca
 def test_a_reader_that_leaves_early_is_not_an_error(repo_root):
     # `qvm check ... | head -1`: the reader has gone when qvm writes; a pipe whose read end is
     # already closed makes that certain. No "Broken pipe" error, no traceback, exit 0.
-    script = f"import sys; from qvm.cli import main; sys.exit(main(['check', {str(repo_root / 'config' / 'config.yaml')!r}]))"
+    script = f"import sys; from qvm.cli.main import main; sys.exit(main(['check', {str(repo_root / 'config' / 'config.yaml')!r}]))"
     read_end, write_end = os.pipe()
     os.close(read_end)
     try:

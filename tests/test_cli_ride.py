@@ -8,17 +8,17 @@ import numpy as np
 import pytest
 
 import qvm.solve
-from qvm.cli import main
-from qvm.columns import METRIC_UNITS
-from qvm.columns import RIDE_METRIC_UNITS as RIDE_UNITS
-from qvm.comfort import comfort_label, comfort_metrics, rms
-from qvm.iri import iri
-from qvm.model import GRAVITY
-from qvm.parameters import LAJQI2012
+from qvm.cli.main import main
+from qvm.measures.columns import METRIC_UNITS
+from qvm.measures.columns import RIDE_METRIC_UNITS as RIDE_UNITS
+from qvm.measures.comfort import comfort_label, comfort_metrics, rms
+from qvm.measures.iri import iri
+from qvm.measures.spectral import STATIONARY_METRICS, rms_sampling_error, settling_time, stationary_rms
 from qvm.road import ISO8608Road, ISO8608Spectrum, SampledProfile, paper_road
 from qvm.solve import simulate
-from qvm.spectral import STATIONARY_METRICS, rms_sampling_error, settling_time, stationary_rms
 from qvm.store import read_table
+from qvm.vehicle.model import GRAVITY
+from qvm.vehicle.parameters import LAJQI2012
 
 ISO_C = ["--road", "iso8608:C", "--road-length", "4000", "--seed", "7"]
 PRINTED_RTOL = 1e-5  # tables print 6 significant digits

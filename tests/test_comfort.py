@@ -1,9 +1,9 @@
-"""qvm.comfort: the ISO 2631-1 Wk weighting against its table, and the comfort measures."""
+"""qvm.measures.comfort: the ISO 2631-1 Wk weighting against its table, and the comfort measures."""
 
 import numpy as np
 import pytest
 
-from qvm.comfort import (
+from qvm.measures.comfort import (
     COMFORT_BANDS,
     comfort_label,
     comfort_metrics,

@@ -1,6 +1,6 @@
 """Settings changed from the command line, the guard of a study's results, and where a bad value came from.
 
-qvm.config_sources resolves the config Snakemake merged from its layers (the Snakefile's
+qvm.study.sources resolves the config Snakemake merged from its layers (the Snakefile's
 config/config.yaml, each --configfile, the --config overrides): the overrides are typed by the
 schema, a vehicle file given as a config is named as such, a run that would replace a study's
 results made with another vehicle file is refused, and a refusal names the layer that set the
@@ -22,8 +22,9 @@ from workflow_helpers import make_project
 
 import qvm.runs
 from qvm import schemas
-from qvm.config import ConfigError, check_baseline, load_config
-from qvm.config_sources import OVERRIDES, ConfigSources, resolve
+from qvm.stages.checks import check_baseline, resolve
+from qvm.study.config import ConfigError, load_config
+from qvm.study.sources import OVERRIDES, ConfigSources
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -361,7 +362,7 @@ def test_snakemake_guards_the_results_of_a_study(tmp_path):
         [
             sys.executable,
             "-c",
-            "import qvm.config, qvm.runs; qvm.runs.start_run(qvm.config.load_config('tiny.yaml'))",
+            "import qvm.study.config, qvm.runs; qvm.runs.start_run(qvm.study.config.load_config('tiny.yaml'))",
         ],
         cwd=project,
         check=True,

@@ -22,8 +22,8 @@ LIMIT = 200_000  # [B] the file-size limit: the chunk's series part below takes 
 # one Sobol chunk of a small study: N = 16 (192 runs), 3 s at 1 ms, series at 50 Hz
 CHUNK = """
 import errno, resource, signal, sys
-from qvm.config import load_config
-from qvm.study import make_sobol_samples, run_sobol_chunk
+from qvm.study.config import load_config
+from qvm.stages.paper import make_sobol_samples, run_sobol_chunk
 out, limit = sys.argv[1], int(sys.argv[2])
 config = load_config({config!r})
 config["sobol"].update(n_base=16, chunk_size=192)

@@ -1,4 +1,4 @@
-"""Parameter distributions of the vehicle file (qvm.distributions, qvm.parameters) against SALib's
+"""Parameter distributions of the vehicle file (qvm.vehicle.distributions, qvm.vehicle.parameters) against SALib's
 reading of problem["dists"] and scipy.stats, and the output distributions' statistics."""
 
 import copy
@@ -9,9 +9,15 @@ import pytest
 from SALib.sample import sobol as salib_sample
 from scipy import stats
 
-from qvm.distributions import Distribution, output_distribution, wilson_interval
-from qvm.parameters import PARAMETER_NAMES, VehicleFileError, load_vehicle, read_yaml, vehicle_from_mapping
-from qvm.sensitivity import oat_design, problem_from_spec, sobol_design, sobol_problem
+from qvm.sensitivity.sobol import oat_design, problem_from_spec, sobol_design, sobol_problem
+from qvm.vehicle.distributions import Distribution, output_distribution, wilson_interval
+from qvm.vehicle.parameters import (
+    PARAMETER_NAMES,
+    VehicleFileError,
+    load_vehicle,
+    read_yaml,
+    vehicle_from_mapping,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = read_yaml((ROOT / "config/vehicles/lajqi2012.yaml").read_text())
@@ -206,7 +212,7 @@ def test_a_and_b_rows_estimate_a_probability_at_least_as_well_as_independent_dra
     # of a Saltelli design, the estimate from its A and B rows is unbiased and scatters no more than
     # over 2N independent draws (the binomial standard deviation): the Wilson interval of
     # sobol/distributions.parquet is then conservative, and covers the truth
-    from qvm.sensitivity_stages import ab_rows
+    from qvm.stages.sensitivity import ab_rows
 
     problem = {"num_vars": 3, "names": ["x1", "x2", "x3"], "bounds": [[0, 1]] * 3}
     n_base, truth = 256, 0.32
@@ -229,7 +235,7 @@ def test_distributions_figure_labels_units_and_marks_the_reference(tmp_path, mon
     import pandas as pd
     from test_plots import check_layout
 
-    from qvm.columns import METRIC_UNITS
+    from qvm.measures.columns import METRIC_UNITS
     from qvm.plots import distributions as figure
     from qvm.plots import layout
 

@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 from workflow_helpers import study_run
 
-from qvm.cli import main
+from qvm.cli.main import main
 from qvm.store import read_table
 
 duckdb = pytest.importorskip("duckdb", reason="duckdb is not installed (a test dependency)")

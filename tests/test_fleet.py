@@ -1,4 +1,4 @@
-"""A study over a fleet of vehicles (qvm.fleet, workflow/rules/fleet.smk): the fleet key's checks,
+"""A study over a fleet of vehicles (qvm.stages.fleet, workflow/rules/fleet.smk): the fleet key's checks,
 the comparison's tables, the single-vehicle DAG left as it was, and a two-vehicle fleet end to end."""
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ import pandas as pd
 import pytest
 from workflow_helpers import ROOT, SNAKEMAKE, TIMEOUT, make_project
 
-from qvm.config import ConfigError
-from qvm.fleet import FleetMember, fleet_members, largest_changes, member_config
+from qvm.stages.fleet import FleetMember, fleet_members, largest_changes, member_config
+from qvm.study.config import ConfigError
 
 PAPER = "config/vehicles/lajqi2012.yaml"
 CAR = "config/vehicles/passenger_car.yaml"

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import qvm
-from qvm.parameters import LAJQI2012
 from qvm.solve import SAMPLES_PER_PERIOD, check_time_step
+from qvm.vehicle.parameters import LAJQI2012
 
 ROAD = qvm.paper_road()
 
@@ -49,7 +49,7 @@ def test_a_diverged_run_stops_with_its_parameters():
 
 
 def test_config_refuses_a_dt_too_coarse_for_a_corner_of_the_ranges(tmp_path):
-    from qvm.config import ConfigError, load_config
+    from qvm.study.config import ConfigError, load_config
 
     root = Path(__file__).resolve().parents[1]
     config = tmp_path / "c.yaml"

@@ -1,4 +1,4 @@
-"""qvm.iri: ASTM E1926 IRI against the Golden Car's analytic response to sine profiles.
+"""qvm.measures.iri: ASTM E1926 IRI against the Golden Car's analytic response to sine profiles.
 
 The independent truth: on a sine profile z = a sin(2 pi x / lambda) the Golden Car at V settles
 into a sine of suspension travel of amplitude a |H(f)|, f = V / lambda, H = (z_s - z_u) / z_r
@@ -12,7 +12,7 @@ lambda = 0.5 m and dx = 1 cm.
 import numpy as np
 import pytest
 
-from qvm.iri import GOLDEN_CAR, IRI_SPEED_KMH, golden_car_transition, iri
+from qvm.measures.iri import GOLDEN_CAR, IRI_SPEED_KMH, golden_car_transition, iri
 from qvm.road import KMH, RoadError, SampledProfile
 
 DX = 0.01  # [m]

@@ -17,8 +17,8 @@ import pytest
 import yaml
 
 from qvm import runs
-from qvm.cli import main
-from qvm.config import ConfigError, load_config
+from qvm.cli.main import main
+from qvm.study.config import ConfigError, load_config
 
 mlflow = pytest.importorskip(
     "mlflow", reason="mlflow is not installed (the optional extra: pip install -e '.[mlflow]')"

@@ -1,9 +1,9 @@
-"""qvm.model against eq. (9)-(14) of the paper, derived again in conftest.Truth."""
+"""qvm.vehicle.model against eq. (9)-(14) of the paper, derived again in conftest.Truth."""
 
 import numpy as np
 import pytest
 
-from qvm.model import (
+from qvm.vehicle.model import (
     STATE_NAMES,
     frequency_response,
     modes,
@@ -11,7 +11,7 @@ from qvm.model import (
     static_deflection,
     static_tire_load,
 )
-from qvm.parameters import LAJQI2012, PARAMETER_NAMES
+from qvm.vehicle.parameters import LAJQI2012, PARAMETER_NAMES
 
 REFERENCE = LAJQI2012.parameters
 # the reference vehicle and every one-at-a-time level of Table 3 (the paper's OAT study)

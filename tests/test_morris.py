@@ -1,4 +1,4 @@
-"""Morris screening (qvm.sensitivity_morris) and exceedance indices (qvm.sensitivity_exceedance).
+"""Morris screening (qvm.sensitivity.morris) and exceedance indices (qvm.sensitivity.exceedance).
 
 Oracles: a linear function (every elementary effect of x_i is a_i (range of x_i), sigma 0), a
 quadratic term whose effects follow from the design's own points, the indicator 1[x_1 > 0.5]
@@ -19,16 +19,16 @@ from SALib.analyze import sobol as salib_sobol
 from SALib.test_functions import Ishigami
 from workflow_helpers import ROOT, make_project
 
-from qvm.parameters import load_vehicle
-from qvm.sensitivity import problem_from_spec, sobol_design
-from qvm.sensitivity_exceedance import (
+from qvm.sensitivity.exceedance import (
     analyze_exceedance,
     exceedance_indices,
     exceedance_probability,
     exceedance_rows,
 )
-from qvm.sensitivity_morris import morris_design, morris_indices, morris_rankings, run_morris
+from qvm.sensitivity.morris import morris_design, morris_indices, morris_rankings, run_morris
+from qvm.sensitivity.sobol import problem_from_spec, sobol_design
 from qvm.store import read_table, read_units
+from qvm.vehicle.parameters import load_vehicle
 
 PROBLEM = {"num_vars": 3, "names": ["x1", "x2", "x3"], "bounds": [[0.0, 2.0], [-1.0, 1.0], [10.0, 15.0]]}
 UNIT = {"num_vars": 3, "names": ["x1", "x2", "x3"], "bounds": [[0.0, 1.0]] * 3}
@@ -111,7 +111,7 @@ def test_exceedance_indices_are_salibs_analyze_on_the_indicator():
     # the same estimators on the same numbers; sums in another order: equal to rounding
     for key in ("S1", "ST"):
         np.testing.assert_allclose(ours[key], theirs[key], rtol=1e-10, atol=1e-12)
-    # the same resamples (qvm.sensitivity's one-product bootstrap), summed in another order
+    # the same resamples (qvm.sensitivity.sobol's one-product bootstrap), summed in another order
     for key in ("S1_conf", "ST_conf"):
         np.testing.assert_allclose(ours[key], theirs[key], rtol=1e-8)
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import qvm
-from qvm.cli import main
-from qvm.parameters import LAJQI2012, Damper, Stop, Suspension, VehicleFileError, vehicle_from_mapping
+from qvm.cli.main import main
 from qvm.road import CosineBumps, paper_road
+from qvm.vehicle.parameters import LAJQI2012, Damper, Stop, Suspension, VehicleFileError, vehicle_from_mapping
 
 ROAD = paper_road()
 # window of each speed: past the second bump by 0.5 s (the reference is slow)
@@ -187,7 +187,7 @@ def test_batch_equals_one_by_one(n):
 
 def test_kernel_metrics_equal_the_array_metrics():
     run = qvm.simulate(LAJQI2012, ROAD, 40, tire="liftoff", suspension=FULL)
-    again = qvm.outputs.metrics(run.params, run.timepts, run.road, run.states, run.forces)
+    again = qvm.measures.outputs.metrics(run.params, run.timepts, run.road, run.states, run.forces)
     for name, values in run.metrics.items():
         assert values[0] == pytest.approx(again[name][0], rel=1e-12, abs=1e-12), name
 
@@ -274,15 +274,15 @@ def test_bad_suspension_is_refused_with_the_key(suspension, message):
 
 
 # ---------------------------------------------------------------------------------------------
-# the compiled pieces: force laws of qvm.forces, the event locator of qvm.solve.events
+# the compiled pieces: force laws of qvm.vehicle.forces, the event locator of qvm.solve.events
 
 
 def test_linear_force_laws_agree_with_the_general_ones():
     """The closed forms the exact method calls against the general laws of the events method
     with the paper's linear damper; the general damper evaluates v as -1 + (v + 1) (a rounding
     of 1 ulp of 1), hence the absolute bound of 1e-15 c_d."""
-    from qvm import forces
-    from qvm.model import force_model
+    from qvm.vehicle import forces
+    from qvm.vehicle.model import force_model
 
     laws = force_model()
     k_s, c_d, k_t, m_s, m_u = LAJQI2012.parameters.as_array()
@@ -306,10 +306,10 @@ def test_event_locator_finds_the_lift_off_instant_of_the_rk4_step():
     b - a <= EVENT_XTOL h."""
     import scipy.optimize
 
-    from qvm import forces
-    from qvm.model import force_model
+    from qvm.kernels.layout import F_STATIC, K_T, SWITCH_CONTACT
     from qvm.solve.events import EVENT_XTOL, find_first_event, locate_event, pack_run_params, rk4_step
-    from qvm.solve.layout import F_STATIC, K_T, SWITCH_CONTACT
+    from qvm.vehicle import forces
+    from qvm.vehicle.model import force_model
 
     pr = pack_run_params(LAJQI2012.parameters.as_array())[0]
     laws = force_model(tire="liftoff")

@@ -1,8 +1,8 @@
-"""The kernels' on-disk numba cache (qvm.solve.cache): fresh after an edit, reused otherwise.
+"""The kernels' on-disk numba cache (qvm.kernels.cache): fresh after an edit, reused otherwise.
 
 Each check runs a new interpreter on a temporary copy of the package, as a user's next
-session would, and calls :func:`qvm.outputs.fill_channels`: a cached kernel of
-``qvm/outputs.py`` that inlines the force laws of ``qvm/forces.py``, the case a cache keyed
+session would, and calls :func:`qvm.measures.outputs.fill_channels`: a cached kernel of
+``qvm/measures/outputs.py`` that inlines the force laws of ``qvm/vehicle/forces.py``, the case a cache keyed
 on the kernel's own file gets wrong.
 """
 
@@ -19,14 +19,14 @@ from pathlib import Path
 import pytest
 
 import qvm
-from qvm.solve import cache
+from qvm.kernels import cache
 
 PACKAGE = Path(qvm.__file__).parent
 
 # prints the contact function of one sample and the kernel's cache hits and misses
 PROBE = """
 import json, numpy as np
-from qvm import outputs
+from qvm.measures import outputs
 params = np.array([[20000.0, 1500.0, 200000.0, 400.0, 50.0]])
 states = np.zeros((1, 1, 4))
 out = np.empty((11, 1, 1))
@@ -118,5 +118,5 @@ def test_the_digest_covers_every_qvm_module_the_kernel_modules_import():
     for module in kernels:
         for name in _relative_imports(module):
             assert name in covered or name in PYTHON_ONLY, (
-                f"qvm.{module} imports qvm.{name}, which qvm.solve.cache.KERNEL_SOURCES does not hash"
+                f"qvm.{module} imports qvm.{name}, which qvm.kernels.cache.KERNEL_SOURCES does not hash"
             )

@@ -1,14 +1,13 @@
-"""qvm.outputs: channels of eq. (9), (16), (17) and the metrics, on hand-made data; the ride
-metrics of the solver loop against qvm.comfort and numpy on the channels of the same run."""
+"""qvm.measures.outputs: channels of eq. (9), (16), (17) and the metrics, on hand-made data; the ride
+metrics of the solver loop against qvm.measures.comfort and numpy on the channels of the same run."""
 
 import numpy as np
 import pytest
 
-from qvm import outputs
-from qvm.columns import METRIC_DESCRIPTIONS, RIDE_METRIC_DESCRIPTIONS, STATIONARY_METRIC_NAMES
-from qvm.comfort import comfort_metrics, wk_magnitude
-from qvm.model import frequency_response
-from qvm.outputs import (
+from qvm.measures import outputs
+from qvm.measures.columns import METRIC_DESCRIPTIONS, RIDE_METRIC_DESCRIPTIONS, STATIONARY_METRIC_NAMES
+from qvm.measures.comfort import comfort_metrics, wk_magnitude
+from qvm.measures.outputs import (
     CHANNEL_UNITS,
     METRIC_NAMES,
     METRIC_UNITS,
@@ -17,9 +16,10 @@ from qvm.outputs import (
     channels,
     metrics,
 )
-from qvm.parameters import LAJQI2012, Damper, Stop, Suspension
 from qvm.road import ISO8608Road, SineInTime, paper_road
 from qvm.solve import simulate
+from qvm.vehicle.model import frequency_response
+from qvm.vehicle.parameters import LAJQI2012, Damper, Stop, Suspension
 
 # docs/design.md, section 2, in order
 DESIGN_COLUMNS = ("t", "z_r", "z_u", "z_s", "v_u", "v_s", "a_u", "a_s", "f_tire", "f_z", "travel")
@@ -207,7 +207,7 @@ IN_LOOP_RTOL = 1e-10
 @pytest.mark.parametrize("road_key", list(RIDE_ROADS), ids=list(RIDE_ROADS))
 @pytest.mark.parametrize("path", list(IN_LOOP_PATHS), ids=list(IN_LOOP_PATHS))
 def test_in_loop_ride_metrics_equal_comfort_metrics_on_the_channels(table3, path, road_key):
-    """The compiled Wk sections and sums against qvm.comfort and numpy on the full-rate channels
+    """The compiled Wk sections and sums against qvm.measures.comfort and numpy on the full-rate channels
     of the same run, for a batch that fills one lane block and part of the next."""
     bounds = np.array(list(table3.values()))
     params = bounds[:, 0] + np.random.default_rng(12).random((37, 5)) * (bounds[:, 1] - bounds[:, 0])

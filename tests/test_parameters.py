@@ -1,4 +1,4 @@
-"""qvm.parameters: the paper's data, vehicle files and their validation."""
+"""qvm.vehicle.parameters: the paper's data, vehicle files and their validation."""
 
 import re
 
@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from qvm import schemas
-from qvm.parameters import (
+from qvm.road import ROAD_KEYS
+from qvm.vehicle.parameters import (
     LAJQI2012,
     PARAMETER_NAMES,
     PARAMETER_UNITS,
@@ -16,7 +17,6 @@ from qvm.parameters import (
     load_vehicle,
     vehicle_from_mapping,
 )
-from qvm.road import ROAD_KEYS
 
 # Table 1 and Table 3 of the paper, typed in again here (SI units)
 TABLE1 = {"k_s": 55227.0, "c_d": 5230.0, "k_t": 201441.0, "m_s": 295.0, "m_u": 39.0}
@@ -216,7 +216,7 @@ def test_the_vehicle_schemas_units_are_the_parameter_units():
         assert defs[name]["description"].endswith(f"[{PARAMETER_UNITS[name]}]")
 
 
-# a section whose absence is its default: without `fleet` the config is one study (qvm.fleet), and
+# a section whose absence is its default: without `fleet` the config is one study (qvm.stages.fleet), and
 # a default filled in would put a fleet key into every study's resolved config and manifest
 ABSENT_MEANS_OFF = {"fleet", "roads"}
 # the road keys of one road type only (qvm.road.ROAD_KEYS): a default filled in would be a key of

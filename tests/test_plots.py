@@ -18,9 +18,9 @@ from matplotlib.font_manager import FontProperties  # noqa: E402
 from matplotlib.text import Text  # noqa: E402
 
 from qvm import plots  # noqa: E402
-from qvm.columns import METRIC_UNITS  # noqa: E402
-from qvm.parameters import PARAMETER_NAMES  # noqa: E402
+from qvm.measures.columns import METRIC_UNITS  # noqa: E402
 from qvm.plots import artists, layout  # noqa: E402
+from qvm.vehicle.parameters import PARAMETER_NAMES  # noqa: E402
 
 SPEEDS = (10.0, 20.0, 40.0)
 METRICS = (

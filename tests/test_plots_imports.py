@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 SCRIPTS = Path(__file__).resolve().parents[1] / "workflow" / "scripts"
-# the plot module each job draws with (imported inside the qvm.figures functions it calls)
+# the plot module each job draws with (imported inside the qvm.stages.figures functions it calls)
 DRAWN_WITH = {
     "sobol_figures.py": ["qvm.plots.sobol", "qvm.plots.distributions"],
     "sobol_time_figures.py": ["qvm.plots.time_indices"],

@@ -21,8 +21,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import qvm
-from qvm.parameters import LAJQI2012, PARAMETER_NAMES
 from qvm.road import KMH, CosineBumps, SampledProfile
+from qvm.vehicle.parameters import LAJQI2012, PARAMETER_NAMES
 
 DT = 1e-3  # [s]
 DURATION = 1.5  # [s]

@@ -1,4 +1,4 @@
-"""The summary and index tables of qvm.report, from small hand-made tables (no simulation).
+"""The summary and index tables of qvm.report.summary, from small hand-made tables (no simulation).
 
 The end-to-end check of the real study's summary is tests/test_workflow.py; here the templates
 are exercised on cases the tiny study does not reach (one tyre model, every interval narrow).
@@ -11,10 +11,10 @@ import pandas as pd
 import pytest
 from workflow_helpers import external_references
 
-from qvm import report
-from qvm.columns import METRIC_NAMES
-from qvm.parameters import PARAMETER_NAMES
+from qvm.measures.columns import METRIC_NAMES
+from qvm.report import summary as report
 from qvm.runs import compare
+from qvm.vehicle.parameters import PARAMETER_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
 VEHICLE = ROOT / "config" / "vehicles" / "lajqi2012.yaml"
@@ -256,7 +256,7 @@ def test_output_distribution_rows_use_the_a_and_b_runs_only():
     # the distribution of 1 ... 8 alone, and P(metric > 6.5) = 2 / 8 with Wilson's interval
     from scipy import stats
 
-    from qvm.sensitivity_stages import output_distribution_rows
+    from qvm.stages.sensitivity import output_distribution_rows
 
     y = np.full(48, 1000.0)
     y[0::12], y[11::12] = [1, 3, 5, 7], [2, 4, 6, 8]

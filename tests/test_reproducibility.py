@@ -17,8 +17,8 @@ import pyarrow.dataset as ds
 import pytest
 from workflow_helpers import CHUNK_SIZE, ROOT, differences, leftover_temp_files, study_run
 
-from qvm import study
-from qvm.sensitivity import n_sobol_samples
+from qvm.sensitivity.sobol import n_sobol_samples
+from qvm.stages import paper as study
 from qvm.store import read_table
 
 VEHICLE = ROOT / "config" / "vehicles" / "lajqi2012.yaml"
@@ -80,9 +80,9 @@ def test_chunk_size_changes_nothing_in_the_sobol_stage(tmp_path, tire):
 
 
 def _resource_model():
-    """The chunk memory model and its names: qvm.resources, or qvm.study until that module lands."""
+    """The chunk memory model and its names: qvm.study.resources, or qvm.stages.paper until that module lands."""
     try:
-        model = importlib.import_module("qvm.resources")
+        model = importlib.import_module("qvm.study.resources")
         return model, model.LANES, model.SERIES_BYTES_PER_POINT
     except ModuleNotFoundError:
         return study, study._LANES, study._SERIES_BYTES_PER_POINT
@@ -115,18 +115,18 @@ def test_a_metrics_only_chunk_writes_metrics_and_an_empty_series_part(tmp_path):
 
 
 def _imports_lanes_from_the_layout(module) -> bool:
-    """Whether a module takes LANES from qvm.solve.layout (an import, not a copy of the number)."""
+    """Whether a module takes LANES from qvm.kernels.layout (an import, not a copy of the number)."""
     tree = ast.parse(Path(module.__file__).read_text())
     return any(
         isinstance(node, ast.ImportFrom)
-        and (node.module, node.level) in (("solve.layout", 1), ("qvm.solve.layout", 0))
+        and (node.module, node.level) in (("solve.layout", 1), ("qvm.kernels.layout", 0))
         and "LANES" in [alias.name for alias in node.names]
         for node in ast.walk(tree)
     )
 
 
 def test_series_batch_is_whole_lanes_within_the_budget():
-    from qvm.solve import layout  # the kernel's lane count, importable without numba
+    from qvm.kernels import layout  # the kernel's lane count, importable without numba
 
     model, lanes, bytes_per_point = _resource_model()
     assert lanes == layout.LANES and _imports_lanes_from_the_layout(model), model.__name__

@@ -1,4 +1,4 @@
-"""The resource model of a Sobol chunk job (qvm.resources): its batches and its requests."""
+"""The resource model of a Sobol chunk job (qvm.study.resources): its batches and its requests."""
 
 import ast
 import collections
@@ -12,9 +12,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from qvm import resources
-from qvm.config import decimation, load_config
-from qvm.solve import layout
+from qvm.kernels import layout
+from qvm.study import resources
+from qvm.study.config import decimation, load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -111,7 +111,7 @@ def test_the_modules_the_snakefile_imports_leave_the_heavy_ones_to_the_jobs():
     # the Snakefile imports these on every workflow start (workflow/rules/*.smk); numba belongs to
     # the jobs that simulate, the FFT to those that build a random road, SALib to those that
     # sample or analyse, the integrators to the spectral ride stage
-    modules = "qvm.config, qvm.config_sources, qvm.parameters, qvm.resources, qvm.study, qvm.ride_study"
+    modules = "qvm.study.config, qvm.study.sources, qvm.vehicle.parameters, qvm.study.resources, qvm.stages.paper, qvm.stages.ride"
     heavy = ["numba", "scipy.fft", "scipy.integrate", "scipy.stats", "SALib", "matplotlib"]
     code = f"import sys, {modules}; print([m for m in {heavy!r} if m in sys.modules])"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
@@ -201,7 +201,7 @@ def test_the_series_estimate_matches_the_stored_series_of_the_tiny_study(tmp_pat
 def test_the_series_estimate_matches_a_stored_chunk(tmp_path, channels):
     # one 20 km/h chunk of the default study's design, every 96th sample (128 runs), as a chunk job
     # stores it: the per-channel bytes of the estimate against the bytes on disk
-    from qvm import study
+    from qvm.stages import paper as study
 
     config = load_config(ROOT / "config" / "config.yaml")
     config["sobol"]["timeseries_channels"] = channels
@@ -223,9 +223,9 @@ def test_the_series_estimate_matches_a_stored_chunk(tmp_path, channels):
 def test_a_grouped_vehicle_sizes_the_chunks_by_its_smaller_design(tmp_path):
     """Three groups of five parameters: N (2G + 2) = 8 N runs, not 12 N; the chunk jobs, the
     manifest's sampling record and the disk estimate count the design that is sampled."""
-    from qvm.parameters import load_vehicle, read_yaml
     from qvm.runs.provenance import sampling
-    from qvm.sensitivity import sobol_design, sobol_problem
+    from qvm.sensitivity.sobol import sobol_design, sobol_problem
+    from qvm.vehicle.parameters import load_vehicle, read_yaml
 
     data = read_yaml((ROOT / "config" / "vehicles" / "lajqi2012.yaml").read_text())
     data["groups"] = {"stiffness": ["k_s", "k_t"], "masses": ["m_s", "m_u"]}

@@ -1,4 +1,4 @@
-"""The ride stage (qvm.ride_study, qvm.ride_report): its functions on a tiny ride config, the
+"""The ride stage (qvm.stages.ride, qvm.report.ride): its functions on a tiny ride config, the
 spectral Sobol route against SALib's analyze, the lift-off tyre's time-domain Sobol indices
 against the spectral ones where no run leaves the road (an independent route), the tables'
 columns and units, the refusals of check_ride, and (slow) the stage through Snakemake and the
@@ -16,31 +16,33 @@ from SALib.analyze import sobol as salib_sobol
 from workflow_helpers import CONFIG, SNAKEMAKE, TIMEOUT, make_project
 
 from qvm import schemas
-from qvm.comfort import comfort_label
-from qvm.config import ConfigError
-from qvm.parameters import PARAMETER_NAMES, load_vehicle
-from qvm.ride_report import draw_ride_figures, road_psd, write_ride_summary
-from qvm.ride_study import (
-    RIDE_UNITS,
-    SOBOL_TIME_DOMAIN_EXTRA,
-    TIME_DOMAIN_METRICS,
+from qvm.measures.comfort import comfort_label
+from qvm.measures.spectral import STATIONARY_METRICS, stationary_rms
+from qvm.report.ride import draw_ride_figures, road_psd, write_ride_summary
+from qvm.sensitivity.sobol import problem_from_spec
+from qvm.stages.ride import (
     analyze_ride_sobol,
-    check_ride,
     make_ride_samples,
-    ride_road,
-    ride_sobol_chunk_count,
-    ride_sobol_chunk_resources,
-    ride_spectrum,
-    ride_stored_values,
     run_ride_oat,
     run_ride_reference,
     run_ride_sobol_chunk,
     run_ride_sobol_speed,
     run_time_domain,
 )
-from qvm.sensitivity import problem_from_spec
-from qvm.spectral import STATIONARY_METRICS, stationary_rms
 from qvm.store import read_table, read_units, write_table
+from qvm.study.config import ConfigError
+from qvm.study.ride import (
+    RIDE_UNITS,
+    SOBOL_TIME_DOMAIN_EXTRA,
+    TIME_DOMAIN_METRICS,
+    check_ride,
+    ride_road,
+    ride_sobol_chunk_count,
+    ride_sobol_chunk_resources,
+    ride_spectrum,
+    ride_stored_values,
+)
+from qvm.vehicle.parameters import PARAMETER_NAMES, load_vehicle
 
 VEHICLE = "config/vehicles/lajqi2012.yaml"
 # 30 s runs at 72 km/h need 600 m of road; two classes four classes apart in G_d (x16: RMS x4).

@@ -8,7 +8,6 @@ import scipy.integrate
 import scipy.signal
 
 import qvm
-from qvm.parameters import LAJQI2012
 from qvm.road import (
     ISO8608_BAND,
     ISO8608_CLASSES,
@@ -23,6 +22,7 @@ from qvm.road import (
     SineInTime,
     paper_road,
 )
+from qvm.vehicle.parameters import LAJQI2012
 
 SPEEDS = (10, 20, 40)  # [km/h]
 # Table 2 of the paper: start/end times of bump 1 and bump 2, and the end of the road [s]
@@ -403,8 +403,8 @@ def test_bad_iso8608_road_is_refused_naming_key_and_rule(change, parts):
 
 def _cli_road(*argv):
     """The road ``qvm simulate`` builds from its flags."""
-    from qvm.cli import build_parser
-    from qvm.commands import roads
+    from qvm.cli import roads
+    from qvm.cli.main import build_parser
 
     return roads.road_from_args(build_parser().parse_args(["simulate", *argv]), "simulate")
 

@@ -1,4 +1,4 @@
-"""Roads as a study dimension (qvm.roads_study, workflow/rules/roads.smk) and the Sobol stage on
+"""Roads as a study dimension (qvm.stages.roads, workflow/rules/roads.smk) and the Sobol stage on
 a random road: the roads key's checks, the ride metrics of the Sobol runs against the spectral
 route, and a tiny roads study end to end."""
 
@@ -13,14 +13,14 @@ import pandas as pd
 import pytest
 from workflow_helpers import ROOT, SNAKEMAKE, TIMEOUT, make_project
 
-from qvm.config import ConfigError, load_config
-from qvm.config_sources import ConfigSources
-from qvm.parameters import PARAMETER_NAMES
+from qvm.measures.spectral import rms_sampling_error, stationary_rms
 from qvm.road import road_from_config
-from qvm.roads_study import check_member_config, member_config, road_members
-from qvm.spectral import rms_sampling_error, stationary_rms
+from qvm.stages.paper import analyze_sobol, make_sobol_samples, run_sobol_chunk
+from qvm.stages.roads import check_member_config, member_config, road_members
 from qvm.store import read_table
-from qvm.study import analyze_sobol, make_sobol_samples, run_sobol_chunk
+from qvm.study.config import ConfigError, load_config
+from qvm.study.sources import ConfigSources
+from qvm.vehicle.parameters import PARAMETER_NAMES
 
 PAPER = "config/vehicles/lajqi2012.yaml"
 ISO_B = "{type: iso8608, class: B, length: 100, seed: 7}"
@@ -99,7 +99,7 @@ def test_a_profile_is_found_beside_its_config_and_hashed(in_root, tmp_path):
 
 def test_sobol_ride_metrics_on_a_long_iso_road_agree_with_the_spectral_route(in_root, tmp_path):
     """The solver's stationary ride metrics of every Sobol run, settled, against the linear
-    model's stationary RMS by quadrature (qvm.spectral), within 4 sampling standard deviations."""
+    model's stationary RMS by quadrature (qvm.measures.spectral), within 4 sampling standard deviations."""
     duration, speed = 240.0, 40.0  # 2667 m of a 3000 m road
     study = tmp_path / "study.yaml"
     metrics = ["rms_weighted_body_acc", "rms_tire_force", "dlc", "rms_travel", "rms_body_acc"]

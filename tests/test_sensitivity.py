@@ -1,4 +1,4 @@
-"""The project's own Sobol path (qvm.sensitivity) on SALib's test functions with analytic indices,
+"""The project's own Sobol path (qvm.sensitivity.sobol) on SALib's test functions with analytic indices,
 and its bootstrap against SALib's estimators as the oracle."""
 
 import itertools
@@ -9,8 +9,7 @@ import pytest
 from SALib.analyze import sobol as salib_sobol
 from SALib.test_functions import Ishigami, Sobol_G
 
-from qvm.parameters import LAJQI2012, PARAMETER_NAMES
-from qvm.sensitivity import (
+from qvm.sensitivity.sobol import (
     _bootstrap,
     n_sobol_samples,
     oat_design,
@@ -18,6 +17,7 @@ from qvm.sensitivity import (
     sobol_design,
     sobol_indices,
 )
+from qvm.vehicle.parameters import LAJQI2012, PARAMETER_NAMES
 
 ISHIGAMI = {"num_vars": 3, "names": ["x1", "x2", "x3"], "bounds": [[-np.pi, np.pi]] * 3}
 G_A = np.array([0, 1, 4.5, 9, 99.0])  # Sobol' G coefficients: one dominant input, then ever less important
@@ -220,7 +220,7 @@ def test_the_analysis_needs_neither_salib_nor_scipy_stats():
     import sys
 
     code = (
-        "import sys, numpy as np; from qvm.sensitivity import sobol_indices; "
+        "import sys, numpy as np; from qvm.sensitivity.sobol import sobol_indices; "
         f"p = {G_PROBLEM!r}; y = np.random.default_rng(1).random(16 * 12); "
         "sobol_indices(p, y, num_resamples=10); "
         "print([m for m in ('SALib', 'scipy.stats') if m in sys.modules])"
@@ -235,14 +235,14 @@ def test_output_size_must_fit_the_design(size):
         sobol_indices(ISHIGAMI, np.arange(float(size)), second_order=True)
 
 
-# --- moment-independent indices (qvm.sensitivity_moment) -------------------------------------
+# --- moment-independent indices (qvm.sensitivity.moment_free) -------------------------------------
 
 
 def test_delta_and_pawn_equal_salib_on_the_same_inputs():
     from SALib.analyze import delta, pawn
     from SALib.sample import latin
 
-    from qvm.sensitivity_moment import moment_free_indices
+    from qvm.sensitivity.moment_free import moment_free_indices
 
     X = latin.sample(ISHIGAMI, 600, seed=2)
     Y = Ishigami.evaluate(X)
@@ -265,7 +265,7 @@ def test_delta_of_ishigami_equals_the_published_values():
     # N = 10000, a = 7, b = 0.1: delta = 0.210, 0.358, 0.155 (atol 0.05, rtol 0.1 there, kept here)
     from SALib.sample import latin
 
-    from qvm.sensitivity_moment import moment_free_indices
+    from qvm.sensitivity.moment_free import moment_free_indices
 
     X = latin.sample(ISHIGAMI, 10000, seed=1)
     frame = moment_free_indices(ISHIGAMI, X, Ishigami.evaluate(X), num_resamples=4, seed=4)
@@ -278,7 +278,7 @@ def test_pawn_of_ishigami_equals_the_published_values():
     # between Latin hypercubes (five seeds: 0.476-0.492, 0.112-0.154, 0.267-0.294); 0.06 covers it
     from SALib.sample import latin
 
-    from qvm.sensitivity_moment import moment_free_indices
+    from qvm.sensitivity.moment_free import moment_free_indices
 
     X = latin.sample(ISHIGAMI, 500, seed=1)
     frame = moment_free_indices(ISHIGAMI, X, Ishigami.evaluate(X, A=2.0, B=1.0), num_resamples=2, slices=10)
@@ -289,7 +289,7 @@ def test_delta_of_a_nearly_constant_output_is_finite_and_bounded():
     # a metric as the lift-off tyre's min_tire_force: 0 in 98.8 % of the runs, the rest set by
     # x1 alone. Delta stays a distance between densities, in [0, 1] within its interval, and
     # ranks x1 first; an output constant everywhere has no delta (NaN), not an error
-    from qvm.sensitivity_moment import moment_free_indices
+    from qvm.sensitivity.moment_free import moment_free_indices
 
     X = sobol_design(ISHIGAMI, 512, second_order=False, seed=5)
     rng = np.random.default_rng(3)
@@ -327,7 +327,7 @@ G_GROUPS = ["ab", "ab", "c", "de", "de"]
 
 
 def test_grouped_design_has_n_2g_plus_2_rows_named_by_group():
-    from qvm.sensitivity import design_runs, factor_names
+    from qvm.sensitivity.sobol import design_runs, factor_names
 
     problem = {**G_PROBLEM, "groups": G_GROUPS}
     assert factor_names(problem) == ["ab", "c", "de"]

@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 import scipy.integrate
 
-from qvm import outputs
-from qvm.columns import STATIONARY_METRIC_NAMES
-from qvm.comfort import weight_acceleration
-from qvm.parameters import LAJQI2012
+from qvm.measures import outputs
+from qvm.measures.columns import STATIONARY_METRIC_NAMES
+from qvm.measures.comfort import weight_acceleration
 from qvm.road import ISO8608Road, SampledProfile, SineInTime, paper_road
 from qvm.solve import LANES, METHODS, discretize, simulate, time_grid
+from qvm.vehicle.parameters import LAJQI2012
 
 DT = 1e-3  # the study's step [s]
 SPEEDS = (10, 20, 40)  # [km/h]
@@ -499,11 +499,11 @@ def test_discretize_matches_scipy_expm_on_table3_corners():
 
     import scipy.linalg
 
-    from qvm.parameters import LAJQI2012
     from qvm.solve import discretize
+    from qvm.vehicle.parameters import LAJQI2012
 
     corners = np.array(list(itertools.product(*LAJQI2012.bounds)))  # the 32 corners of Table 3
-    from qvm.model import state_matrices
+    from qvm.vehicle.model import state_matrices
 
     A, B = state_matrices(corners)
     dt = 1e-3
@@ -536,23 +536,23 @@ def test_methods_table_maps_every_name_to_a_runner():
 
 
 def test_layout_imports_without_numba():
-    """The workflow's resource model reads LANES from qvm.solve.layout without the compiler."""
+    """The workflow's resource model reads LANES from qvm.kernels.layout without the compiler."""
     import subprocess
     import sys
 
     code = (
-        "import sys, qvm.solve.layout, qvm.solve; "
-        "assert qvm.solve.LANES == qvm.solve.layout.LANES; "
+        "import sys, qvm.kernels.layout, qvm.solve; "
+        "assert qvm.solve.LANES == qvm.kernels.layout.LANES; "
         "assert 'numba' not in sys.modules, 'numba was imported'"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_layout_matches_the_arrays_it_describes():
-    from qvm.model import force_model
-    from qvm.parameters import PARAMETER_NAMES, Stop, Suspension
-    from qvm.solve import layout
+    from qvm.kernels import layout
     from qvm.solve.events import pack_run_params
+    from qvm.vehicle.model import force_model
+    from qvm.vehicle.parameters import PARAMETER_NAMES, Stop, Suspension
 
     assert [getattr(layout, name.upper()) for name in PARAMETER_NAMES] == list(range(5))
     p = np.atleast_2d(LAJQI2012.parameters.as_array())
@@ -571,7 +571,7 @@ def test_layout_matches_the_arrays_it_describes():
 
 
 def test_exact_coefficients_are_packed_as_the_layout_says(table1):
-    from qvm.solve import layout
+    from qvm.kernels import layout
     from qvm.solve.exact import _coefficients
 
     Ad, G0, G1 = discretize(table1, DT)
@@ -583,7 +583,7 @@ def test_exact_coefficients_are_packed_as_the_layout_says(table1):
     # scipy.linalg.expm of the augmented flight matrix is the oracle, exact to rounding
     import scipy.linalg
 
-    from qvm.model import state_matrices, static_tire_load
+    from qvm.vehicle.model import state_matrices, static_tire_load
 
     A, _ = state_matrices(table1)
     p = np.atleast_2d(table1)
@@ -604,7 +604,7 @@ def test_discretize_is_the_foh_block_of_cont2discrete(table1):
     difference of terms of size |G0| (~1e-2), so 1e-12 relative leaves room for cancellation."""
     import scipy.signal
 
-    from qvm.model import state_matrices
+    from qvm.vehicle.model import state_matrices
 
     A, B = state_matrices(table1)
     ad, bd, *_ = scipy.signal.cont2discrete(

@@ -1,4 +1,4 @@
-"""qvm.spectral: stationary RMS by quadrature against the Lyapunov equation and the time domain."""
+"""qvm.measures.spectral: stationary RMS by quadrature against the Lyapunov equation and the time domain."""
 
 import numpy as np
 import pytest
@@ -6,10 +6,10 @@ import scipy.linalg
 import scipy.signal
 
 import qvm
-from qvm.comfort import weight_acceleration, wk_zpk
-from qvm.parameters import LAJQI2012, as_batch
+from qvm.measures.comfort import weight_acceleration, wk_zpk
+from qvm.measures.spectral import STATIONARY_METRICS, rms_sampling_error, settling_time, stationary_rms
 from qvm.road import KMH, ISO8608Road, ISO8608Spectrum
-from qvm.spectral import STATIONARY_METRICS, rms_sampling_error, settling_time, stationary_rms
+from qvm.vehicle.parameters import LAJQI2012, as_batch
 
 GRAVITY = 9.81  # the paper's g [m/s^2]
 N0 = 0.1  # ISO 8608 reference spatial frequency [cycles/m]

@@ -8,10 +8,10 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
-from qvm.parameters import LAJQI2012
 from qvm.road import paper_road
 from qvm.solve import simulate
 from qvm.store import concat_tables, read_table, read_units, write_table
+from qvm.vehicle.parameters import LAJQI2012
 
 # docs/design.md, section 2: time-series columns and their SI units
 DESIGN_UNITS = {

@@ -1,14 +1,14 @@
-"""Time-resolved and aggregated Sobol indices (qvm.sensitivity_time) on a model with known
-time-dependent indices, against qvm.sensitivity.sobol_indices per time column, and the stage that
-reads the stored series block by block (qvm.sensitivity_stages)."""
+"""Time-resolved and aggregated Sobol indices (qvm.sensitivity.series) on a model with known
+time-dependent indices, against qvm.sensitivity.sobol.sobol_indices per time column, and the stage that
+reads the stored series block by block (qvm.stages.sensitivity)."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from qvm import sensitivity_stages
-from qvm.sensitivity import sobol_design, sobol_indices
-from qvm.sensitivity_time import SeriesIndices, series_sobol_indices
+from qvm.sensitivity.series import SeriesIndices, series_sobol_indices
+from qvm.sensitivity.sobol import sobol_design, sobol_indices
+from qvm.stages import sensitivity as sensitivity_stages
 from qvm.store import write_table
 
 PROBLEM = {"num_vars": 3, "names": ["x1", "x2", "x3"], "bounds": [[0, 1], [0, 2], [-1, 1]]}
@@ -107,7 +107,7 @@ def test_stage_reads_the_series_by_blocks(tmp_path, linear_model):
 
 
 def test_core_times_are_the_fewest_carrying_the_share_largest_first():
-    from qvm.sensitivity_stages import core_times
+    from qvm.stages.sensitivity import core_times
 
     variance = np.array([1.0, 4.0, 0.0, 3.0, 2.0])  # sum 10: 90 % needs 4 + 3 + 2 = 9
     np.testing.assert_array_equal(core_times(variance, 0.9), [False, True, False, True, True])
@@ -132,7 +132,7 @@ def test_grouped_time_indices_equal_salib_per_time_column(linear_model):
 
 
 def test_time_convergence_flags_wide_intervals_and_sizes_n():
-    from qvm.report import time_convergence
+    from qvm.report.summary import time_convergence
 
     aggregated = pd.DataFrame(
         {
@@ -238,9 +238,9 @@ def test_stage_equals_salib_per_time_column(tmp_path, monkeypatch):
     # products each; each time column's indices are SALib's analyze of that column
     from SALib.analyze import sobol as salib_sobol
 
-    from qvm.parameters import load_vehicle
-    from qvm.sensitivity import sobol_problem
-    from qvm.study import speed_label
+    from qvm.sensitivity.sobol import sobol_problem
+    from qvm.study.layout import speed_label
+    from qvm.vehicle.parameters import load_vehicle
 
     vehicle = "config/vehicles/lajqi2012.yaml"
     problem = sobol_problem(load_vehicle(vehicle))
@@ -262,7 +262,7 @@ def test_stage_equals_salib_per_time_column(tmp_path, monkeypatch):
     folder = tmp_path / "sobol/timeseries" / f"speed_kmh={speed_label(20.0)}" / "tire=linear"
     paths = _chunk_parts(folder, Y, t, sobol["time_channels"], 500, row_group_rows=1000)
     monkeypatch.setattr(sensitivity_stages, "SERIES_BLOCK_BYTES", 16 * 8 * Y.shape[0])  # 16 points a pass
-    monkeypatch.setattr("qvm.sensitivity_time._TIME_BLOCK", 5)
+    monkeypatch.setattr("qvm.sensitivity.series._TIME_BLOCK", 5)
     out = [tmp_path / f"{name}.parquet" for name in ("time", "aggregated", "variance")]
     sensitivity_stages.analyze_sobol_series(vehicle, paths, sobol, [20.0], ["linear"], *out)
     per_time = pd.read_parquet(out[0])

@@ -24,7 +24,7 @@ import pytest
 import yaml
 
 from qvm import runs
-from qvm.cli import main
+from qvm.cli.main import main
 from qvm.store import read_table, read_units, write_table
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -279,8 +279,8 @@ def test_provenance_names_the_sampler_and_analyzer_that_run(monkeypatch):
     from SALib.sample import sobol as salib_sample
     from SALib.test_functions import Ishigami
 
-    from qvm import sensitivity
     from qvm.runs import provenance
+    from qvm.sensitivity import sobol as sensitivity
 
     record = provenance.sampling({"sobol": {"n_base": 16, "second_order": True, "chunk_size": 100}})
     sampler, analyzer = record["sampler"], record["analyzer"]
@@ -316,7 +316,7 @@ def test_manifests_of_the_previous_format_stay_readable_and_others_are_refused(t
 
 
 def test_seed_changes_the_sobol_design_and_the_same_seed_repeats_it(tmp_path):
-    from qvm.study import make_sobol_samples
+    from qvm.stages.paper import make_sobol_samples
 
     sobol = {"n_base": 16, "second_order": True}
     vehicle = ROOT / "config/vehicles/lajqi2012.yaml"
@@ -329,7 +329,7 @@ def test_seed_changes_the_sobol_design_and_the_same_seed_repeats_it(tmp_path):
 
 def test_second_vehicle_is_a_valid_passenger_car():
     from qvm import modes
-    from qvm.parameters import load_vehicle
+    from qvm.vehicle.parameters import load_vehicle
 
     spec = load_vehicle(ROOT / "config/vehicles/passenger_car.yaml")
     body, wheel = modes(spec.parameters).natural_frequency_hz[0]
@@ -340,8 +340,8 @@ def test_second_vehicle_is_a_valid_passenger_car():
 
 def _synthetic_study(results, study, scale, workflow_dir):
     """A finished run whose tables (metrics, Sobol indices) have two tyre models and two speeds."""
-    from qvm.outputs import METRIC_NAMES
-    from qvm.parameters import PARAMETER_NAMES
+    from qvm.measures.outputs import METRIC_NAMES
+    from qvm.vehicle.parameters import PARAMETER_NAMES
 
     config = {
         "study": study,
@@ -445,7 +445,7 @@ def test_manifest_records_the_run(project, second):
     assert {"git_commit", "git_dirty", "qvm_source_sha256", "workflow_sha256"} <= set(m["code"])
     assert m["host"]["hostname"] and m["host"]["pid"] > 0
     assert m["sampling"]["seed"] == 7 and m["sampling"]["samples_per_speed"] == 16 * 12
-    from qvm.sensitivity import sobol_indices
+    from qvm.sensitivity.sobol import sobol_indices
 
     assert _resolve(m["sampling"]["analyzer"]["function"]) is sobol_indices  # what ran, not SALib's analyze
     assert m["invocation"]["targets"] == ["all"]
@@ -752,8 +752,8 @@ def test_progress_prints_nothing_for_a_batch_shorter_than_its_interval(monkeypat
 
 
 def test_sobol_chunk_jobs_report_progress_in_their_log(tmp_path, monkeypatch, capsys):
-    from qvm import study
     from qvm.runs import progress
+    from qvm.stages import paper as study
 
     vehicle = ROOT / "config" / "vehicles" / "lajqi2012.yaml"
     study.make_sobol_samples(vehicle, {"n_base": 4, "second_order": False, "seed": 1}, tmp_path / "s.parquet")

@@ -13,12 +13,12 @@ import pytest
 from workflow_helpers import external_references
 
 import qvm
-from qvm import outputs
-from qvm.config import load_config
-from qvm.model import force_model
-from qvm.parameters import PARAMETER_NAMES
+from qvm.measures import outputs
 from qvm.road import CosineBumps
 from qvm.store import read_table, read_units
+from qvm.study.config import load_config
+from qvm.vehicle.model import force_model
+from qvm.vehicle.parameters import PARAMETER_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -187,7 +187,7 @@ def test_speed_series_agree_with_a_direct_solve(study, config):
     for tire in config["tire_models"]:
         stored = table[table["tire"] == tire]
         direct = qvm.simulate(
-            qvm.parameters.LAJQI2012,
+            qvm.vehicle.parameters.LAJQI2012,
             CosineBumps.from_config(config["road"]),
             speed,
             tire=tire,
@@ -207,7 +207,7 @@ def test_metrics_agree_with_the_series_they_came_from(study, config):
             series = table[table["tire"] == tire]
             states = series[["z_u", "z_s", "v_u", "v_s"]].to_numpy()[None]
             recomputed = outputs.metrics(
-                qvm.parameters.LAJQI2012,
+                qvm.vehicle.parameters.LAJQI2012,
                 series["t"].to_numpy(),
                 series["z_r"].to_numpy(),
                 states,
@@ -323,7 +323,7 @@ def test_lint_is_clean():
 def test_time_resolved_tables_stacked_by_tyre_equal_one_analysis_of_every_tyre(study, config, tmp_path):
     # the workflow analyses each tyre model in a job of its own (sobol_series_indices[tire]) and
     # the summary job stacks them: the same tables as one analysis of all tyre models
-    from qvm.sensitivity_stages import analyze_sobol_series
+    from qvm.stages.sensitivity import analyze_sobol_series
 
     r = results(study)
     paths = sorted(str(p) for p in (r / "sobol/timeseries").rglob("part-*.parquet"))

@@ -1,4 +1,4 @@
-"""Peak memory of one Sobol chunk job, to calibrate the constants of :mod:`qvm.resources`.
+"""Peak memory of one Sobol chunk job, to calibrate the constants of :mod:`qvm.study.resources`.
 
 Runs the real rule ``sobol_chunk`` through Snakemake in a temporary copy of the project for a
 grid of (chunk size, time-series rate, duration, tyre model) and prints, per job:
@@ -9,7 +9,7 @@ grid of (chunk size, time-series rate, duration, tyre model) and prints, per job
   and written, so ``bench`` reads low;
 * ``peak``: the true peak, ``ru_maxrss`` of the job's processes (the largest of the Snakemake
   process and the script it runs; RUSAGE_CHILDREN of a wrapper around ``snakemake``);
-* ``asked``: what ``sobol_chunk`` requests for that job (``qvm.resources.sobol_chunk_resources``,
+* ``asked``: what ``sobol_chunk`` requests for that job (``qvm.study.resources.sobol_chunk_resources``,
   called by workflow/rules/common.smk);
 * ``s``: wall time of the job from the benchmark file.
 
@@ -76,7 +76,7 @@ def tire_config(config, tire):
 
 
 def requested_mb(workdir, config, tire):
-    """What the workflow asks for this chunk (via a dry run's job list): qvm.resources' request."""
+    """What the workflow asks for this chunk (via a dry run's job list): qvm.study.resources' request."""
     out = subprocess.run(
         [SNAKEMAKE, _target(tire), "-n", "--forceall", "--configfile", "cal.yaml"],
         cwd=workdir,

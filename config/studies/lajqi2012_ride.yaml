@@ -1,5 +1,5 @@
 # The paper's vehicle on ISO 8608 random roads: classes A-D at 20-90 km/h, the ride stage
-# (qvm.ride_study; docs/ride.md) next to the paper's bump study, which runs as in
+# (qvm.stages.ride; docs/ride.md) next to the paper's bump study, which runs as in
 # config/config.yaml (read first) so that ride/summary.md can set the two rankings side by side.
 # The lift-off tyre's Sobol indices come from 7168 x 20 simulated runs of 200 s (3e10 run-steps,
 # ~9 ns each with the ride metrics in the loop: a few minutes on two cores).

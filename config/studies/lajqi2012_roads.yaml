@@ -1,4 +1,4 @@
-# The paper's vehicle on three roads, a study dimension (qvm.roads_study; workflow/rules/roads.smk):
+# The paper's vehicle on three roads, a study dimension (qvm.stages.roads; workflow/rules/roads.smk):
 # the paper's bumps (Table 2) and generated ISO 8608 roads of class B and C, at the paper's speeds
 # with the paper's 12 s runs, the paper's study once per road; the roads compared in
 # results/lajqi2012_roads/roads/.

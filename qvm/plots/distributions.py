@@ -1,7 +1,7 @@
 """The output distributions of a Sobol study: a histogram of each metric at each speed.
 
 The histograms are of the design's A and B runs (2N draws from the parameters' distribution,
-:func:`qvm.sensitivity_stages.ab_rows`), the same runs as ``sobol/distributions.parquet``; the
+:func:`qvm.stages.sensitivity.ab_rows`), the same runs as ``sobol/distributions.parquet``; the
 reference vehicle's value at each speed (the speeds stage) is marked by a dashed line.
 """
 
@@ -13,10 +13,10 @@ from matplotlib import colormaps
 from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
-from ..columns import ALL_METRIC_UNITS as METRIC_UNITS  # core and ride metrics
-from ..report import DEGENERATE_TIE, format_metric
-from . import layout
-from .sobol import DEGENERATE_FACE, panel_note
+from qvm.measures.columns import ALL_METRIC_UNITS as METRIC_UNITS  # core and ride metrics
+from qvm.plots import layout
+from qvm.plots.sobol import DEGENERATE_FACE, panel_note
+from qvm.report.summary import DEGENERATE_TIE, format_metric
 
 __all__ = ["distributions_figure", "draw_distributions_figure"]
 
@@ -100,8 +100,8 @@ def draw_distributions_figure(
     ``sobol_metrics_path``: ``sobol/metrics.parquet``; ``metrics_path``: ``metrics.parquet``
     (the reference vehicle's rows are its ``case == "speeds"``).
     """
-    from ..sensitivity_stages import ab_rows
-    from ..store import read_table
+    from qvm.stages.sensitivity import ab_rows
+    from qvm.store import read_table
 
     rows = [("tire", "==", tire)]
     frames = []

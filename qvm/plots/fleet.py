@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from matplotlib import colormaps
 
-from ..parameters import PARAMETER_NAMES
-from . import layout
-from .sobol import DEGENERATE_FACE, degenerate_note, panel_note
+from qvm.plots import layout
+from qvm.plots.sobol import DEGENERATE_FACE, degenerate_note, panel_note
+from qvm.vehicle.parameters import PARAMETER_NAMES
 
 __all__ = ["fleet_st_figure"]
 
@@ -45,7 +45,7 @@ def fleet_st_figure(indices, path, *, tire, title, dpi=120, degenerate=None):
     ----------
     indices : DataFrame
         Columns ``vehicle``, ``tire``, ``speed_kmh`` [km/h], ``metric``, ``parameter``, ``ST`` and
-        ``ST_conf`` [-] (:func:`qvm.fleet.fleet_indices`); the rows of ``tire`` are drawn.
+        ``ST_conf`` [-] (:func:`qvm.stages.fleet.fleet_indices`); the rows of ``tire`` are drawn.
     tire : str
         The tyre model drawn.
     degenerate : dict of (str, str, float) to str, optional

@@ -8,7 +8,7 @@ from pathlib import Path
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..store import atomic_path
+from qvm.store import atomic_path
 
 __all__ = ["LABELS", "STEPS", "figure", "panels", "suptitle", "bottom_legend", "save", "label"]
 

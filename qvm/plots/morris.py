@@ -12,9 +12,9 @@ from matplotlib import colormaps
 from matplotlib.lines import Line2D
 from matplotlib.ticker import NullFormatter
 
-from ..columns import ALL_METRIC_UNITS
-from ..parameters import PARAMETER_NAMES
-from . import layout
+from qvm.measures.columns import ALL_METRIC_UNITS
+from qvm.plots import layout
+from qvm.vehicle.parameters import PARAMETER_NAMES
 
 __all__ = ["RAYS", "morris_figure"]
 

@@ -13,9 +13,9 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.ticker import MaxNLocator
 
-from ..parameters import PARAMETER_DESCRIPTIONS, PARAMETER_NAMES, PARAMETER_UNITS
-from . import layout
-from .layout import LABELS
+from qvm.plots import layout
+from qvm.plots.layout import LABELS
+from qvm.vehicle.parameters import PARAMETER_DESCRIPTIONS, PARAMETER_NAMES, PARAMETER_UNITS
 
 __all__ = ["verification_figure", "speeds_figure", "tire_models_figure", "oat_figure"]
 

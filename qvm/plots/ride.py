@@ -2,7 +2,7 @@
 the Wk weighting, a_w against speed with the ISO 2631-1 comfort bands, Sobol indices per class
 and speed.
 
-Every function takes arrays or tables as the ride stage wrote them (:mod:`qvm.ride_study`) and
+Every function takes arrays or tables as the ride stage wrote them (:mod:`qvm.stages.ride`) and
 writes one PNG.
 """
 
@@ -15,11 +15,11 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
-from ..comfort import COMFORT_BANDS
-from ..parameters import PARAMETER_NAMES
-from ..road.iso8608 import ISO8608_CLASSES, ISO8608_N0
-from . import layout
-from .artists import cell_labels
+from qvm.measures.comfort import COMFORT_BANDS
+from qvm.plots import layout
+from qvm.plots.artists import cell_labels
+from qvm.road.iso8608 import ISO8608_CLASSES, ISO8608_N0
+from qvm.vehicle.parameters import PARAMETER_NAMES
 
 __all__ = ["road_psd_figure", "transmissibility_figure", "comfort_figure", "ride_sobol_figure"]
 
@@ -240,7 +240,7 @@ def ride_sobol_figure(indices, *, path, title, degenerate=None, dpi=120):
         ``ride/indices.parquet``: speed_kmh, road, tire, metric, parameter, S1, ST.
     degenerate : dict, optional
         (road, speed_kmh, tire, metric) to the reason the case is degenerate
-        (:func:`qvm.ride_report.degenerate_cases`).
+        (:func:`qvm.report.ride.degenerate_cases`).
     """
     degenerate = degenerate or {}
     metrics = list(dict.fromkeys(indices["metric"]))

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from ..parameters import PARAMETER_NAMES
-from . import layout
-from .fleet import _st_bars
-from .sobol import DEGENERATE_FACE, degenerate_note, panel_note
+from qvm.plots import layout
+from qvm.plots.fleet import _st_bars
+from qvm.plots.sobol import DEGENERATE_FACE, degenerate_note, panel_note
+from qvm.vehicle.parameters import PARAMETER_NAMES
 
 __all__ = ["roads_st_figure"]
 

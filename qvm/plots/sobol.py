@@ -4,7 +4,7 @@ The first three draw their many bars, error bars, grid lines and cell labels wit
 of :mod:`qvm.plots.artists` rather than one matplotlib artist each.
 
 Every figure takes ``degenerate``: the cases whose metric is degenerate over the design
-(:func:`qvm.report.degenerate_metrics`) with the reason, as text. Their indices are noise; they are
+(:func:`qvm.report.summary.degenerate_metrics`) with the reason, as text. Their indices are noise; they are
 not drawn, take no part in any scale, and their panel says "degenerate" and why.
 """
 
@@ -18,10 +18,10 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import FixedLocator, MaxNLocator
 
-from ..columns import ALL_METRIC_UNITS as METRIC_UNITS  # core and ride metrics
-from ..parameters import PARAMETER_NAMES
-from . import layout
-from .artists import bars, cell_labels, error_bar_segments, grid_lines
+from qvm.measures.columns import ALL_METRIC_UNITS as METRIC_UNITS  # core and ride metrics
+from qvm.plots import layout
+from qvm.plots.artists import bars, cell_labels, error_bar_segments, grid_lines
+from qvm.vehicle.parameters import PARAMETER_NAMES
 
 __all__ = [
     "sobol_indices_figure",

@@ -8,8 +8,8 @@ from matplotlib import colormaps
 from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
 
-from . import layout
-from .sobol import factors
+from qvm.plots import layout
+from qvm.plots.sobol import factors
 
 __all__ = ["time_indices_figure"]
 

@@ -24,7 +24,7 @@ References
    from longitudinal profile measurements.
 """
 
-from .base import (
+from qvm.road.base import (
     KMH,
     PAPER_BUMPS,
     PAPER_ROAD_LENGTH,
@@ -35,7 +35,7 @@ from .base import (
     SineInTime,
     paper_road,
 )
-from .config import (
+from qvm.road.config import (
     LENGTH_RTOL,
     ROAD_KEYS,
     ROAD_TYPES,
@@ -46,7 +46,7 @@ from .config import (
     road_label,
     road_type,
 )
-from .iso8608 import (
+from qvm.road.iso8608 import (
     ISO8608_BAND,
     ISO8608_CLASSES,
     ISO8608_N0,
@@ -55,7 +55,7 @@ from .iso8608 import (
     ISO8608Road,
     ISO8608Spectrum,
 )
-from .profile import MOVING_AVERAGE_BASE, SampledProfile
+from qvm.road.profile import MOVING_AVERAGE_BASE, SampledProfile
 
 __all__ = [
     "KMH",

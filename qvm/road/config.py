@@ -8,7 +8,7 @@ A study config's ``road`` (and each entry of ``roads``) is a mapping with a ``ty
   ``gd_n0`` [m^3], ``length`` [m], ``seed``, optional ``waviness`` and ``band`` [cycles/m];
 * ``csv``: a profile CSV (:meth:`SampledProfile.from_csv`), ``path``, optional
   ``moving_average`` and ``allow_offset``, and ``sha256``, the file's, which
-  :func:`qvm.config.check_study` fills in so that a config's hash covers the file's content.
+  :func:`qvm.study.config.check_study` fills in so that a config's hash covers the file's content.
 
 The rules are those of ``qvm simulate --road`` (the same constructors check the values) and one
 more for a study: a run must not drive past a generated road's end, where it repeats, nor past a
@@ -21,9 +21,9 @@ import copy
 import hashlib
 from pathlib import Path
 
-from .base import KMH, CosineBumps, Road, RoadError
-from .iso8608 import ISO8608_BAND, ISO8608_WAVINESS, ISO8608Road
-from .profile import SampledProfile
+from qvm.road.base import KMH, CosineBumps, Road, RoadError
+from qvm.road.iso8608 import ISO8608_BAND, ISO8608_WAVINESS, ISO8608Road
+from qvm.road.profile import SampledProfile
 
 __all__ = [
     "ROAD_TYPES",
@@ -143,7 +143,7 @@ def road_from_config(road: dict, where: str = "road", path=None) -> Road:
         Names the key in messages, e.g. ``"config/x.yaml: key 'road'"``.
     path : path-like, optional
         Where the profile CSV is, if not at ``road["path"]`` (relative to the working
-        directory): :func:`qvm.config.check_study` finds it relative to the config file.
+        directory): :func:`qvm.study.config.check_study` finds it relative to the config file.
 
     Raises
     ------

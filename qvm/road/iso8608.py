@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .base import Road, RoadError, _is_number, _speed_ms
+from qvm.road.base import Road, RoadError, _is_number, _speed_ms
 
 __all__ = [
     "ISO8608_N0",

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .base import Road, RoadError, _is_number, _speed_ms
+from qvm.road.base import Road, RoadError, _is_number, _speed_ms
 
 __all__ = ["MOVING_AVERAGE_BASE", "SampledProfile"]
 

@@ -35,11 +35,11 @@ its manifest); :mod:`~qvm.runs.common` holds what they share. :mod:`~qvm.runs.ml
 finished run to MLflow (config key ``mlflow_tracking_uri``, ``qvm runs export-mlflow``) and
 :mod:`~qvm.runs.progress` reports the progress of long batches of runs in their logs.
 
-Units: metrics are in SI units as in :mod:`qvm.outputs` (accelerations [m/s^2], forces [N],
+Units: metrics are in SI units as in :mod:`qvm.measures.outputs` (accelerations [m/s^2], forces [N],
 travel [m], times [s]); wall and CPU times [s]; memory [MiB]; speeds [km/h].
 """
 
-from .common import (
+from qvm.runs.common import (
     HISTORY_DIR,
     MANIFEST_FORMAT,
     MANIFEST_NAME,
@@ -53,10 +53,10 @@ from .common import (
     config_sha256,
     file_sha256,
 )
-from .compare import Comparison, compare_runs, comparison_figure, flat_differences, format_comparison
-from .manifest import finish_run, new_run_id, read_manifest, stable_view, start_run
-from .provenance import PACKAGES
-from .registry import (
+from qvm.runs.compare import Comparison, compare_runs, comparison_figure, flat_differences, format_comparison
+from qvm.runs.manifest import finish_run, new_run_id, read_manifest, stable_view, start_run
+from qvm.runs.provenance import PACKAGES
+from qvm.runs.registry import (
     build_registry,
     effective_status,
     find_manifests,
@@ -64,7 +64,7 @@ from .registry import (
     resolve_run,
     write_registry,
 )
-from .verify import Verification, verify_run
+from qvm.runs.verify import Verification, verify_run
 
 __all__ = [
     "MANIFEST_FORMAT",

@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import provenance
-from .common import (
+from qvm.runs import provenance
+from qvm.runs.common import (
     HISTORY_DIR,
     INTERMEDIATE_DIR,
     MANIFEST_FORMAT,
@@ -245,8 +245,8 @@ def _tires(frame: pd.DataFrame) -> pd.Series:
 
 def _headline(study_dir: Path) -> dict | None:
     """Headline metrics of the reference vehicle per tyre model and speed [km/h], and the worst of each."""
-    from ..columns import ALL_METRIC_UNITS
-    from ..store import read_table
+    from qvm.measures.columns import ALL_METRIC_UNITS
+    from qvm.store import read_table
 
     metrics_path = study_dir / "metrics.parquet"
     if not metrics_path.is_file():
@@ -281,7 +281,7 @@ def _headline(study_dir: Path) -> dict | None:
 
 def _indices(study_dir: Path) -> tuple[list | None, list | None]:
     """Every S1/ST index of the study, and per speed, tyre model and metric the ranking by ST."""
-    from ..store import read_table
+    from qvm.store import read_table
 
     indices_path = study_dir / "sobol" / "indices.parquet"
     if not indices_path.is_file():

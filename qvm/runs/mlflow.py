@@ -39,9 +39,9 @@ import tempfile
 import urllib.parse
 from pathlib import Path
 
-from .. import schemas
-from .common import HISTORY_DIR, MANIFEST_NAME, RunError, file_sha256, parse_iso
-from .registry import effective_status, resolve_run
+from qvm import schemas
+from qvm.runs.common import HISTORY_DIR, MANIFEST_NAME, RunError, file_sha256, parse_iso
+from qvm.runs.registry import effective_status, resolve_run
 
 __all__ = [
     "CONFIG_KEY",
@@ -162,7 +162,7 @@ def params(manifest: dict) -> dict[str, str]:
 
 def metrics(manifest: dict) -> dict[str, float]:
     """The run's metrics: headline metrics per speed and tyre model, every Sobol index, wall time."""
-    from ..study import speed_label
+    from qvm.study.layout import speed_label
 
     def case(row):
         return f"v{speed_label(row['speed_kmh'])}.{row['tire']}"
@@ -184,7 +184,7 @@ def tags(manifest: dict) -> dict[str, str]:
     code = manifest.get("code") or {}
     values = {
         "qvm.run_id": manifest["run_id"],
-        "qvm.study": manifest["study"],
+        "qvm.stages.paper": manifest["study"],
         "qvm.status": effective_status(manifest),
         "qvm.git_commit": code.get("git_commit"),
         "qvm.git_dirty": code.get("git_dirty"),

@@ -1,6 +1,6 @@
 """Progress of a long batch of runs in its log: runs done, rate and time left, every few seconds.
 
-The Sobol chunk jobs (:func:`qvm.study.run_sobol_chunk`) report through :class:`Progress` on
+The Sobol chunk jobs (:func:`qvm.stages.paper.run_sobol_chunk`) report through :class:`Progress` on
 stderr, which their job scripts send to the job's log. A batch shorter than the interval
 prints nothing.
 """

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import yaml
 
-from .common import file_sha256
+from qvm.runs.common import file_sha256
 
 __all__ = [
     "PACKAGES",
@@ -47,10 +47,10 @@ PACKAGES = (
     "PyYAML",
     "jsonschema",
 )
-# SALib functions that qvm.sensitivity.sobol_design and sobol_indices call (strings: importing
+# SALib functions that qvm.sensitivity.sobol.sobol_design and sobol_indices call (strings: importing
 # SALib costs about 0.6 s, which every run's start would pay for a name)
 SAMPLER_CALLS = ("SALib.sample.sobol.sample",)
-ANALYZER_CALLS = ()  # SALib's estimators are written out in qvm.sensitivity (no scipy.stats import)
+ANALYZER_CALLS = ()  # SALib's estimators are written out in qvm.sensitivity.sobol (no scipy.stats import)
 # the SALib estimators the analyzer computes, the same expressions (tests/test_sensitivity.py)
 ANALYZER_ESTIMATORS = (
     "SALib.analyze.sobol.first_order",
@@ -146,7 +146,7 @@ def vehicle(path) -> dict:
 
 
 def qualified_name(function) -> str:
-    """``module.qualname`` of a function object, e.g. ``qvm.sensitivity.sobol_indices``."""
+    """``module.qualname`` of a function object, e.g. ``qvm.sensitivity.sobol.sobol_indices``."""
     return f"{function.__module__}.{function.__qualname__}"
 
 
@@ -158,8 +158,8 @@ def sampling(config: dict) -> dict:
     analyzer calls none, and its ``estimators`` are the SALib estimators it computes.
     ``samples_per_speed`` and ``chunks_per_speed`` follow from ``n_base`` and ``chunk_size``.
     """
-    from ..parameters import PARAMETER_NAMES, load_vehicle
-    from ..sensitivity import n_sobol_samples, sobol_design, sobol_indices
+    from qvm.sensitivity.sobol import n_sobol_samples, sobol_design, sobol_indices
+    from qvm.vehicle.parameters import PARAMETER_NAMES, load_vehicle
 
     salib = _version("SALib")
     sobol = config.get("sobol", {})

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .common import NOT_OUTPUTS, RunError, file_sha256
-from .registry import effective_status, resolve_run
+from qvm.runs.common import NOT_OUTPUTS, RunError, file_sha256
+from qvm.runs.registry import effective_status, resolve_run
 
 __all__ = ["Verification", "verify_run"]
 

@@ -3,7 +3,7 @@ title: qvm study configuration
 description: >-
   One study of a quarter-vehicle model (docs/design.md, section 2); every quantity in SI units
   unless the key says otherwise, its unit in square brackets in its description. study and
-  vehicle are required (no default); every other key has one. Checked in qvm.config besides this
+  vehicle are required (no default); every other key has one. Checked in qvm.study.config besides this
   schema: sobol.n_base a power of two, durations whole numbers of steps and long enough for the
   road, dt fine enough for the bumps, the sine and the vehicle's modes, the time-series rate
   dividing 1/dt, and the vehicle file against its own schema (vehicle.schema.yaml).
@@ -49,7 +49,7 @@ properties:
     additionalProperties: false
     required: [name, vehicles]
     description: >-
-      A study over several vehicles (qvm.fleet; workflow/rules/fleet.smk): every other key of
+      A study over several vehicles (qvm.stages.fleet; workflow/rules/fleet.smk): every other key of
       the config applies to each vehicle, whose study is named <fleet name>_<vehicle file stem>
       and written to results/<that study>/ as a one-vehicle study would be; the comparison goes
       to results/fleets/<fleet name>/. study and vehicle are then set per vehicle. Absent (the
@@ -163,7 +163,7 @@ properties:
     propertyNames: {pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$", maxLength: 40}
     additionalProperties: {$ref: "#/properties/road"}
     description: >-
-      Several roads, a study dimension (qvm.roads_study; workflow/rules/roads.smk): name -> a
+      Several roads, a study dimension (qvm.stages.roads; workflow/rules/roads.smk): name -> a
       road as the road key takes it. The study runs once per road, as study <study>_<name> in
       results/<study>_<name>/, and the roads are compared in results/<study>/roads/. Names are
       letters, digits, _ and - (a folder name). Not with road (set in the same or a later
@@ -207,10 +207,10 @@ properties:
         default: null
         description: >-
           Settling time of the ride metrics of the Sobol stage [s]: with a ride metric in
-          sobol.metrics, every Sobol run also computes the solver's ride metrics (qvm.columns,
+          sobol.metrics, every Sobol run also computes the solver's ride metrics (qvm.measures.columns,
           comfort=True), and its stationary metrics (rms_body_acc and the RMS ride metrics) use
           t >= settle. null (the default): none without a ride metric; with one, the reference
-          vehicle's settling time (qvm.spectral.settling_time, 3.9 s for the paper's vehicle, as
+          vehicle's settling time (qvm.measures.spectral.settling_time, 3.9 s for the paper's vehicle, as
           the ride stage's; the softest corners of Table 3 settle in up to 22 s), rounded to a
           whole step. A number needs a ride metric in sobol.metrics.
   verification:
@@ -378,9 +378,9 @@ properties:
     additionalProperties: false
     default: {}
     description: >-
-      The ride stage (qvm.ride_study, docs/ride.md): the vehicle on ISO 8608 random roads, its
+      The ride stage (qvm.stages.ride, docs/ride.md): the vehicle on ISO 8608 random roads, its
       stationary ride measures by the spectral route (reference, one at a time, Sobol) and the
-      reference vehicle in the time domain. Checked in qvm.ride_study.check_ride besides this
+      reference vehicle in the time domain. Checked in qvm.stages.ride.check_ride besides this
       schema: n_base a power of two, band edges increasing, the road long enough for the fastest
       speed, the settling time leaving an MTVV window, simulation.dt below the Wk limit.
     properties:
@@ -445,7 +445,7 @@ properties:
             default: null
             description: >-
               Time dropped at the start of the stationary measures [s]; null: the vehicle's
-              settling time (qvm.spectral.settling_time, 3.9 s for the paper's vehicle).
+              settling time (qvm.measures.spectral.settling_time, 3.9 s for the paper's vehicle).
           tire_models:
             type: array
             minItems: 1
@@ -464,7 +464,7 @@ properties:
           sample: common random numbers, so the indices are of a deterministic function), the
           solver's in-loop ride metrics after time_domain.settle, metrics only. One job per
           (speed, chunk of chunk_size samples) holding every class. Checked in
-          qvm.ride_study.check_ride: duration a whole number of simulation.dt steps, the road
+          qvm.stages.ride.check_ride: duration a whole number of simulation.dt steps, the road
           long enough and the settled record at least the MTVV window.
         properties:
           tire_models:

@@ -3,7 +3,7 @@ title: qvm vehicle file
 description: >-
   One quarter-vehicle (docs/design.md, section 2): its reference parameters, their ranges for the
   one-at-a-time and Sobol studies, and optional nonlinear suspension elements; SI units, the unit
-  of every number in square brackets in its description. Checked in qvm.parameters besides this
+  of every number in square brackets in its description. Checked in qvm.vehicle.parameters besides this
   schema: each range strictly increasing and containing its reference, the damper curve's
   velocities strictly increasing from rebound to compression, its forces as many as its
   velocities, zero at zero velocity and dissipative (F v >= 0); distributions only with ranges, a
@@ -54,7 +54,7 @@ properties:
     default: null
     additionalProperties: false
     description: >-
-      Distribution of a parameter over the Sobol study (qvm.distributions; SALib's dists), in the
+      Distribution of a parameter over the Sobol study (qvm.vehicle.distributions; SALib's dists), in the
       parameter's SI unit: {dist: uniform} on its range, {dist: norm, mean, std},
       {dist: truncnorm, mean, std, lower, upper} (mean and std of the normal before truncation) or
       {dist: lognorm, median, std_ln} (std_ln the standard deviation of ln(value) [1]). A parameter

@@ -29,22 +29,22 @@ Methods
     so no bump can be stepped over. With ``road_input="sampled"`` it integrates the same
     piecewise-linear road as the exact method, interval by interval.
 
-The names below are imported on first use (PEP 562): ``import qvm.solve.layout`` (the
+The names below are imported on first use (PEP 562): ``import qvm.kernels.layout`` (the
 Snakefile's lane count) does not pay for numba.
 """
 
 import importlib
 
 _EXPORTS = {
-    "LANES": ".layout",
+    "LANES": "qvm.kernels.layout",
     "METHODS": ".ivp",
     "simulate": ".ivp",
     "time_grid": ".ivp",
     "SimulationResult": ".result",
     "discretize": ".foh",
     "auto_substeps": ".events",
-    "check_time_step": "qvm.model",
-    "SAMPLES_PER_PERIOD": "qvm.model",
+    "check_time_step": "qvm.vehicle.model",
+    "SAMPLES_PER_PERIOD": "qvm.vehicle.model",
 }
 
 __all__ = list(_EXPORTS)

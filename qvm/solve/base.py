@@ -6,7 +6,7 @@ A runner takes one :class:`Problem`, already checked by the front end
 states : ndarray, shape (n_runs, n_out, 4) or None
     (z_u, z_s, v_u, v_s) at every ``decimate``-th sample; None when ``keep_states`` is False.
 metrics : dict of str to ndarray, shape (n_runs,)
-    The metrics of :mod:`qvm.outputs` from every full-rate sample, in the order of
+    The metrics of :mod:`qvm.measures.outputs` from every full-rate sample, in the order of
     ``METRIC_NAMES``, then ``RIDE_METRIC_NAMES`` when ``comfort`` is set.
 info : dict
     Solver details for :attr:`qvm.solve.SimulationResult.info` (e.g. ``substeps``).
@@ -18,9 +18,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .. import outputs
-from ..model import N_STATES, ForceModel
-from ..road import Road
+from qvm.measures import outputs
+from qvm.road import Road
+from qvm.vehicle.model import N_STATES, ForceModel
 
 __all__ = ["Problem", "Allocation", "allocate", "compiled_output"]
 
@@ -58,7 +58,7 @@ class Problem(NamedTuple):
         Start of the stationary measures. [s]
     settle_start : int
         Index of the first full-rate sample at t >= ``settle``
-        (:func:`qvm.comfort.settle_start`).
+        (:func:`qvm.measures.comfort.settle_start`).
     comfort : bool
         Also compute the ride metrics (ISO 2631-1 comfort, RMS tyre force, DLC, RMS travel).
     """
@@ -91,7 +91,7 @@ class Allocation(NamedTuple):
     metric_array : ndarray, shape (n_runs, N_METRICS)
     ride_array : ndarray, shape (n_runs, N_RIDE_METRICS), or (n_runs, 0) without ``comfort``
     sos : ndarray, shape (n_sections, 6)
-        Wk sections at the run's dt (:func:`qvm.comfort.wk_sos`); no rows without ``comfort``.
+        Wk sections at the run's dt (:func:`qvm.measures.comfort.wk_sos`); no rows without ``comfort``.
     n_window : int
         Samples of the MTVV window; 0 without ``comfort``.
     """

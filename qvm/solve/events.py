@@ -12,11 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from .. import forces, outputs
-from ..model import GRAVITY, ForceModel
-from .base import Problem, allocate, compiled_output
-from .cache import kernel_jit
-from .layout import (
+from qvm.kernels.cache import kernel_jit
+from qvm.kernels.layout import (
     BUMP_GAP,
     BUMP_STIFFNESS,
     C_D,
@@ -35,6 +32,10 @@ from .layout import (
     SWITCH_KINKS,
     SWITCH_REBOUND,
 )
+from qvm.measures import outputs
+from qvm.solve.base import Problem, allocate, compiled_output
+from qvm.vehicle import forces
+from qvm.vehicle.model import GRAVITY, ForceModel
 
 __all__ = [
     "OMEGA_H_MAX",

@@ -12,13 +12,8 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from .. import forces, outputs
-from ..model import state_matrices, static_tire_load
-from . import foh
-from .base import Problem, allocate, compiled_output
-from .cache import kernel_jit
-from .events import pack_run_params, step_with_events, substeps_per_run
-from .layout import (
+from qvm.kernels.cache import kernel_jit
+from qvm.kernels.layout import (
     C_D,
     CONTACT_AD,
     CONTACT_G0,
@@ -35,6 +30,12 @@ from .layout import (
     SWITCH_CONTACT,
     SWITCH_KINKS,
 )
+from qvm.measures import outputs
+from qvm.solve import foh
+from qvm.solve.base import Problem, allocate, compiled_output
+from qvm.solve.events import pack_run_params, step_with_events, substeps_per_run
+from qvm.vehicle import forces
+from qvm.vehicle.model import state_matrices, static_tire_load
 
 __all__ = ["run", "exact_kernel"]
 
@@ -182,7 +183,7 @@ def exact_kernel(
     :func:`~qvm.solve.events.pack_run_params`; u : (n_steps + 1,) road; x0 : (n_runs, 4);
     states : (n_runs, n_out, 4) or (n_runs, 0, 4) for metrics only; metric_array : (n_runs,
     N_METRICS), written; settle_start : first sample of the stationary measures; sos, n_window :
-    Wk sections and MTVV window of :func:`qvm.outputs.ride_accumulator`; ride_array : (n_runs,
+    Wk sections and MTVV window of :func:`qvm.measures.outputs.ride_accumulator`; ride_array : (n_runs,
     N_RIDE_METRICS) written, or (n_runs, 0) to skip the ride metrics.
     """
     # One kernel of ~100 lines rather than helpers: the three passes share the lane arrays

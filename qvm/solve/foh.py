@@ -21,9 +21,9 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from ..model import state_matrices
-from ..parameters import as_batch
-from .cache import kernel_jit
+from qvm.kernels.cache import kernel_jit
+from qvm.vehicle.model import state_matrices
+from qvm.vehicle.parameters import as_batch
 
 __all__ = ["discretize", "discretize_matrices", "expm_taylor", "EXPM_THETA", "EXPM_DEGREE"]
 

@@ -11,14 +11,14 @@ from functools import partial
 
 import numpy as np
 
-from ..columns import METRIC_NAMES
-from ..comfort import MTVV_WINDOW, settle_start, wk_sos
-from ..model import N_STATES, check_time_step, force_model
-from ..parameters import PARAMETER_NAMES, VehicleSpec, as_batch
-from ..road import Road
-from . import events, exact, reference
-from .base import Problem
-from .result import SimulationResult
+from qvm.measures.columns import METRIC_NAMES
+from qvm.measures.comfort import MTVV_WINDOW, settle_start, wk_sos
+from qvm.road import Road
+from qvm.solve import events, exact, reference
+from qvm.solve.base import Problem
+from qvm.solve.result import SimulationResult
+from qvm.vehicle.model import N_STATES, check_time_step, force_model
+from qvm.vehicle.parameters import PARAMETER_NAMES, VehicleSpec, as_batch
 
 __all__ = ["AUTO", "METHODS", "simulate", "time_grid"]
 
@@ -93,12 +93,12 @@ def simulate(
         Tolerances of the solve_ivp methods.
     settle : float
         Settling time: the stationary measures (the RMS metrics, a_w, crest factor, DLC; see
-        :data:`qvm.columns.STATIONARY_METRIC_NAMES`) use the samples at t >= settle, the
+        :data:`qvm.measures.columns.STATIONARY_METRIC_NAMES`) use the samples at t >= settle, the
         transients (peaks, minimum tyre force, contact loss, VDV, MTVV) the whole run. Default 0:
         every metric over the whole run. On a random road the vehicle starts at rest; see
-        :func:`qvm.spectral.settling_time`. [s]
+        :func:`qvm.measures.spectral.settling_time`. [s]
     comfort : bool
-        Also compute the ride metrics (:data:`qvm.columns.RIDE_METRIC_UNITS`: ISO 2631-1 a_w,
+        Also compute the ride metrics (:data:`qvm.measures.columns.RIDE_METRIC_UNITS`: ISO 2631-1 a_w,
         VDV, MTVV, crest factor; RMS tyre force, DLC, RMS travel) in the loop, from the
         full-rate states of every method. Opt-in: the Wk filter about doubles the cost per step
         of the linear exact path (x 1.5 with the lift-off tyre; benchmarks/bench_solver.py,

@@ -2,7 +2,7 @@
 
 They integrate the continuous road (or, ``road_input="sampled"``, the same piecewise-linear
 road as the exact method), hold the full-rate time series and take the metrics from it with
-:func:`qvm.outputs.metrics`: slow, independent cross-checks of the exact and events methods.
+:func:`qvm.measures.outputs.metrics`: slow, independent cross-checks of the exact and events methods.
 """
 
 from __future__ import annotations
@@ -10,11 +10,11 @@ from __future__ import annotations
 import numpy as np
 from numba import prange
 
-from .. import outputs
-from ..model import N_STATES
-from .base import Problem
-from .cache import kernel_jit
-from .events import accelerations, pack_run_params, rk4_step
+from qvm.kernels.cache import kernel_jit
+from qvm.measures import outputs
+from qvm.solve.base import Problem
+from qvm.solve.events import accelerations, pack_run_params, rk4_step
+from qvm.vehicle.model import N_STATES
 
 __all__ = ["run_rk4", "run_solve_ivp"]
 

@@ -6,9 +6,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import outputs
-from ..model import ForceModel
-from ..parameters import PARAMETER_NAMES
+from qvm.measures import outputs
+from qvm.vehicle.model import ForceModel
+from qvm.vehicle.parameters import PARAMETER_NAMES
 
 __all__ = ["SimulationResult"]
 
@@ -28,7 +28,7 @@ class SimulationResult:
     states : ndarray, shape (n_runs, n_out, 4) or None
         (z_u, z_s, v_u, v_s) at the output times; None for a metrics-only run.
     metrics : dict of str to ndarray, shape (n_runs,)
-        The metrics of :mod:`qvm.outputs`, always from the full-rate solution (the ride
+        The metrics of :mod:`qvm.measures.outputs`, always from the full-rate solution (the ride
         metrics too when ``simulate`` was called with ``comfort=True``).
     dt : float
         Step of the full-rate grid. [s]

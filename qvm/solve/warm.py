@@ -19,9 +19,9 @@ __all__ = ["warm"]
 
 def warm() -> float:
     """Run each kernel of the paper's study once on a few steps; returns the seconds taken."""
-    from ..parameters import LAJQI2012
-    from ..road import CosineBumps, SineInTime
-    from .ivp import simulate
+    from qvm.road import CosineBumps, SineInTime
+    from qvm.solve.ivp import simulate
+    from qvm.vehicle.parameters import LAJQI2012
 
     start = time.perf_counter()
     flat = CosineBumps.from_config({"length": 5.0, "bumps": []})
@@ -29,7 +29,7 @@ def warm() -> float:
         result = simulate(
             LAJQI2012, flat, 10, dt=1e-3, duration=0.01, tire=tire, keep_states=True, decimate=5
         )
-        for dtype in (np.float64, np.float32):  # the paper's series; the Sobol series (qvm.study)
+        for dtype in (np.float64, np.float32):  # the paper's series; the Sobol series (qvm.stages.paper)
             result.channels(dtype=dtype)
     simulate(LAJQI2012, SineInTime(0.1, 2.0), dt=1e-3, duration=0.01, method="rk4", road_input="sampled")
     return time.perf_counter() - start

@@ -5,16 +5,17 @@ from pathlib import Path
 
 from snakemake.utils import min_version
 
-import qvm.config
-import qvm.config_sources
-import qvm.parameters
-import qvm.resources
-import qvm.study
+import qvm.stages.checks
+import qvm.study.config
+import qvm.study.layout
+import qvm.study.resources
+import qvm.study.sources
+import qvm.vehicle.parameters
 
 min_version("9.0")
 
 
-# The layers Snakemake merged into `config`, lowest first (qvm.config_sources): the Snakefile's
+# The layers Snakemake merged into `config`, lowest first (qvm.study.sources): the Snakefile's
 # configfile, each --configfile, the --config overrides. No public interface in Snakemake 9.x
 # says which is which; these reads, pinned by tests/test_config_overrides.py, stay here:
 #   workflow.configfiles                 every config file read: the --configfile ones, then the Snakefile's
@@ -25,7 +26,7 @@ def config_sources():
     settings = workflow.config_settings
     given = list(workflow.overwrite_configfiles)
     own = [] if settings.replace_workflow_config else workflow.configfiles[len(given) :]
-    return qvm.config_sources.ConfigSources.read([*own, *given], settings.config)
+    return qvm.study.sources.ConfigSources.read([*own, *given], settings.config)
 
 
 # validated once, against qvm/schemas/config.schema.yaml (package data), filling its defaults:
@@ -35,8 +36,8 @@ def config_sources():
 # raised here would be printed with this file's name and line, and a traceback, as if the
 # workflow were at fault.
 try:
-    qvm.config_sources.resolve(config, config_sources())
-except qvm.config.ConfigError as exc:
+    qvm.stages.checks.resolve(config, config_sources())
+except qvm.study.config.ConfigError as exc:
     print(f"Config error: {exc}", file=sys.stderr)
     sys.exit(2)
 
@@ -44,7 +45,7 @@ STUDY = config["study"]
 R = f"results/{STUDY}"
 LOGS = f"logs/{STUDY}"
 BENCH = f"{R}/benchmarks"
-SPEEDS = [qvm.study.speed_label(v) for v in config["speeds_kmh"]]
+SPEEDS = [qvm.study.layout.speed_label(v) for v in config["speeds_kmh"]]
 TIRES = config["tire_models"]
 OAT_SPEED = config["oat"]["speed_kmh"]
 
@@ -56,10 +57,10 @@ def each_tire(pattern):
 
 MOMENT_FREE = config["sobol"]["moment_free"]
 # stored Sobol series, and their time-resolved indices: none with sobol.timeseries_rate_hz 0
-SERIES = qvm.config.decimation(config) > 0
+SERIES = qvm.study.config.decimation(config) > 0
 # a grouped vehicle file has a smaller design: N (2G + 2) runs for G groups
-N_CHUNKS = qvm.resources.chunk_count(
-    config["sobol"], qvm.resources.design_factors(config)
+N_CHUNKS = qvm.study.resources.chunk_count(
+    config["sobol"], qvm.study.resources.design_factors(config)
 )
 CHUNKS = [f"{i:04d}" for i in range(N_CHUNKS)]
 DPI = config["figures"]["dpi"]
@@ -67,7 +68,7 @@ SCRIPTS = "../scripts"
 
 # The parts of the vehicle file each stage uses, passed as params so that Snakemake reruns a
 # stage when its part changes and only then (an input file would rerun every stage).
-VEHICLE_DATA = qvm.parameters.read_yaml(Path(config["vehicle"]).read_text())
+VEHICLE_DATA = qvm.vehicle.parameters.read_yaml(Path(config["vehicle"]).read_text())
 
 
 def vehicle_part(*keys):
@@ -145,18 +146,18 @@ def all_outputs():
 
 
 # Cluster resources of sobol_chunk (workflow/profiles/slurm; README "Scaling out"): the
-# memory and run time model of a chunk job and its calibration are in qvm.resources.
+# memory and run time model of a chunk job and its calibration are in qvm.study.resources.
 
 
 def sobol_chunk_mem_mb(wildcards, attempt):
-    return qvm.resources.sobol_chunk_resources(config, attempt)["mem_mb"]
+    return qvm.study.resources.sobol_chunk_resources(config, attempt)["mem_mb"]
 
 
 def sobol_chunk_runtime(wildcards, attempt):
-    return qvm.resources.sobol_chunk_resources(config, attempt)["runtime"]
+    return qvm.study.resources.sobol_chunk_resources(config, attempt)["runtime"]
 
 
-# sobol_indices holds every run's metrics: its memory grows with N (qvm.resources.sobol_indices_peak_mb)
+# sobol_indices holds every run's metrics: its memory grows with N (qvm.study.resources.sobol_indices_peak_mb)
 def sobol_indices_mem_mb(wildcards, attempt):
-    peak = qvm.resources.sobol_indices_peak_mb(config)
-    return qvm.resources.job_request(peak, 0, attempt)["mem_mb"]
+    peak = qvm.study.resources.sobol_indices_peak_mb(config)
+    return qvm.study.resources.job_request(peak, 0, attempt)["mem_mb"]

@@ -1,4 +1,4 @@
-# Disk (qvm.resources.disk_check): the study's stored bytes and its largest job's memory,
+# Disk (qvm.study.resources.disk_check): the study's stored bytes and its largest job's memory,
 # estimated from the config, printed (stderr, one line) before any job runs; a study that would
 # not fit in the free space of its results folder is refused here, at parse time, before
 # Snakemake locks the folder, as common.smk refuses a config. The files already in results/<study>
@@ -39,7 +39,7 @@ def writes_nothing(argv):
 
 
 if workflow.is_main_process:
-    DISK_LINE, DISK_REFUSAL = qvm.resources.disk_check(config, R)
+    DISK_LINE, DISK_REFUSAL = qvm.study.resources.disk_check(config, R)
     print(DISK_LINE, file=sys.stderr)
     if DISK_REFUSAL and not writes_nothing(sys.argv[1:]):
         print(f"Disk error: {DISK_REFUSAL}", file=sys.stderr)

@@ -1,4 +1,4 @@
-# A study over a fleet of vehicles (config key fleet; qvm.fleet). The study workflow (the
+# A study over a fleet of vehicles (config key fleet; qvm.stages.fleet). The study workflow (the
 # Snakefile, without the fleet key) is loaded once per vehicle as a Snakemake module with that
 # vehicle's config: study <fleet name>_<file stem>, its rules prefixed <stem>_, its results in
 # results/<study>/ exactly as a one-vehicle study writes them, so every tool works on each.
@@ -6,18 +6,18 @@
 # vehicles write to different folders, so Snakemake (and a cluster profile) runs them as one DAG.
 import sys
 
-import qvm.config
-import qvm.fleet
+import qvm.study.config
+import qvm.stages.fleet
 
 # a refusal before any module is read: as in common.smk, the message alone, exit 2
 try:
-    FLEET_MEMBERS = qvm.fleet.fleet_members(config["fleet"])
-except qvm.config.ConfigError as exc:
+    FLEET_MEMBERS = qvm.stages.fleet.fleet_members(config["fleet"])
+except qvm.study.config.ConfigError as exc:
     print(f"Config error: {exc}", file=sys.stderr)
     sys.exit(2)
 
 FLEET = config["fleet"]["name"]
-FLEET_R = f"{qvm.fleet.FLEET_DIR}/{FLEET}"
+FLEET_R = f"{qvm.stages.fleet.FLEET_DIR}/{FLEET}"
 FLEET_LOGS = f"logs/fleets/{FLEET}"
 
 for member in FLEET_MEMBERS:
@@ -29,7 +29,7 @@ for member in FLEET_MEMBERS:
         snakefile:
             "../../Snakefile"
         config:
-            qvm.fleet.member_config(config, member)
+            qvm.stages.fleet.member_config(config, member)
 
     use rule * from member_module as member_rules*
 
@@ -39,8 +39,8 @@ FLEET_STUDIES = [globals()[member.module] for member in FLEET_MEMBERS]
 FLEET_TIRES = FLEET_STUDIES[0].TIRES  # one config for all: the same tyre models
 try:
     for member, study in zip(FLEET_MEMBERS, FLEET_STUDIES):
-        qvm.fleet.check_member_config(member, study.config)
-except qvm.config.ConfigError as exc:
+        qvm.stages.fleet.check_member_config(member, study.config)
+except qvm.study.config.ConfigError as exc:
     print(f"Config error: {exc}", file=sys.stderr)
     sys.exit(2)
 

@@ -1,14 +1,14 @@
-# The ride stage (config key `ride`, qvm.ride_study and qvm.ride_report): the vehicle on ISO 8608
+# The ride stage (config key `ride`, qvm.stages.ride and qvm.report.ride): the vehicle on ISO 8608
 # random roads. Outputs under results/<study>/ride/ and figures/ride_*.png; RIDE_OUTPUTS is
 # empty when ride.classes is (the default), so the bump study's DAG is unchanged.
-import qvm.ride_study
+import qvm.study.ride
 
 RIDE = config["ride"]
 RR = f"{R}/ride"
-RIDE_SPEEDS = [qvm.study.speed_label(v) for v in RIDE["speeds_kmh"]]
+RIDE_SPEEDS = [qvm.study.layout.speed_label(v) for v in RIDE["speeds_kmh"]]
 RIDE_FIGURES = ("road_psd", "transmissibility", "comfort", "sobol")
 
-# the ride key's cross-key rules are checked with the others (qvm.config.check_study, common.smk)
+# the ride key's cross-key rules are checked with the others (qvm.study.config.check_study, common.smk)
 
 
 # the keys of `ride` each rule uses, passed as params so that only their change reruns it
@@ -32,7 +32,7 @@ RIDE_CHUNK_KEYS = (
     "sobol_time_domain",
 )
 RIDE_CHUNK = {key: RIDE[key] for key in RIDE_CHUNK_KEYS}
-RIDE_CHUNKS = [f"{i:04d}" for i in range(qvm.ride_study.ride_sobol_chunk_count(RIDE))]
+RIDE_CHUNKS = [f"{i:04d}" for i in range(qvm.study.ride.ride_sobol_chunk_count(RIDE))]
 RIDE_CHUNK_PARTS = expand(
     f"{R}/parts/ride/time_domain/metrics_v{{speed}}_{{chunk}}.parquet",
     speed=RIDE_SPEEDS,
@@ -143,11 +143,11 @@ rule ride_sobol_chunk:
     # one kernel thread per job, two jobs side by side on a laptop (see sobol_chunk)
     threads: 1
     resources:
-        # the bump study's memory and run time model (qvm.resources) for a metrics-only job
-        mem_mb=lambda w, attempt: qvm.ride_study.ride_sobol_chunk_resources(
+        # the bump study's memory and run time model (qvm.study.resources) for a metrics-only job
+        mem_mb=lambda w, attempt: qvm.study.ride.ride_sobol_chunk_resources(
             config, attempt
         )["mem_mb"],
-        runtime=lambda w, attempt: qvm.ride_study.ride_sobol_chunk_resources(
+        runtime=lambda w, attempt: qvm.study.ride.ride_sobol_chunk_resources(
             config, attempt
         )["runtime"],
         cpus_per_task=lambda wildcards, threads: threads,

@@ -1,4 +1,4 @@
-# A study over several roads (config key roads; qvm.roads_study). The study workflow (the
+# A study over several roads (config key roads; qvm.stages.roads). The study workflow (the
 # Snakefile, without the roads key) is loaded once per road as a Snakemake module with that
 # road's config: study <study>_<road name>, its rules prefixed <name>_, its results in
 # results/<study>_<name>/ exactly as a one-road study writes them, so every tool works on each.
@@ -6,22 +6,22 @@
 # different folders, so Snakemake (and a cluster profile) runs them as one DAG.
 import sys
 
-import qvm.config
-import qvm.config_sources
-import qvm.roads_study
+import qvm.study.config
+import qvm.study.sources
+import qvm.stages.roads
 
 # a refusal before any module is read: as in common.smk, the message alone, exit 2
 try:
-    ROADS_MEMBERS = qvm.roads_study.road_members(
-        config, qvm.config_sources.workflow_sources(workflow)
+    ROADS_MEMBERS = qvm.stages.roads.road_members(
+        config, qvm.study.sources.workflow_sources(workflow)
     )
-except qvm.config.ConfigError as exc:
+except qvm.study.config.ConfigError as exc:
     print(f"Config error: {exc}", file=sys.stderr)
     sys.exit(2)
 
 ROADS_STUDY = config["study"]
-ROADS_R = f"results/{ROADS_STUDY}/{qvm.roads_study.ROADS_SUBDIR}"
-ROADS_LOGS = f"logs/{ROADS_STUDY}/{qvm.roads_study.ROADS_SUBDIR}"
+ROADS_R = f"results/{ROADS_STUDY}/{qvm.stages.roads.ROADS_SUBDIR}"
+ROADS_LOGS = f"logs/{ROADS_STUDY}/{qvm.stages.roads.ROADS_SUBDIR}"
 
 for member in ROADS_MEMBERS:
     member_module = member.module
@@ -32,7 +32,7 @@ for member in ROADS_MEMBERS:
         snakefile:
             "../../Snakefile"
         config:
-            qvm.roads_study.member_config(config, member)
+            qvm.stages.roads.member_config(config, member)
 
     use rule * from member_module as member_rules*
 
@@ -42,8 +42,8 @@ ROADS_STUDIES = [globals()[member.module] for member in ROADS_MEMBERS]
 ROADS_TIRES = ROADS_STUDIES[0].TIRES  # one config for all: the same tyre models
 try:
     for member, study in zip(ROADS_MEMBERS, ROADS_STUDIES):
-        qvm.roads_study.check_member_config(member, study.config)
-except qvm.config.ConfigError as exc:
+        qvm.stages.roads.check_member_config(member, study.config)
+except qvm.study.config.ConfigError as exc:
     print(f"Config error: {exc}", file=sys.stderr)
     sys.exit(2)
 

@@ -1,5 +1,5 @@
 # Screening (Morris elementary effects, its own design) and the Sobol indices of exceedance
-# indicators (on the Sobol design): qvm.sensitivity_morris, qvm.sensitivity_exceedance.
+# indicators (on the Sobol design): qvm.sensitivity.morris, qvm.sensitivity.exceedance.
 # Both off by default (screening.morris.trajectories 0, sobol.exceedance empty).
 MORRIS = config["screening"]["morris"]
 EXCEEDANCE = config["sobol"]["exceedance"]

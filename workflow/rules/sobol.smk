@@ -47,9 +47,9 @@ rule sobol_chunk:
         speed=lambda w: float(w.speed),
         chunk=lambda w: int(w.chunk),
         chunk_size=config["sobol"]["chunk_size"],
-        decimate=qvm.config.decimation(config),
+        decimate=qvm.study.config.decimation(config),
         # sample, t and these (sobol.timeseries_channels)
-        channels=qvm.resources.stored_channels(config["sobol"]),
+        channels=qvm.study.resources.stored_channels(config["sobol"]),
         road=config["road"],
         simulation=config["simulation"],
         tires=TIRES,

@@ -1,9 +1,9 @@
-# The fleet's figures, ST by vehicle per tyre model: qvm.fleet.draw_fleet_figures.
+# The fleet's figures, ST by vehicle per tyre model: qvm.stages.fleet.draw_fleet_figures.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.fleet import draw_fleet_figures  # noqa: E402
+from qvm.stages.fleet import draw_fleet_figures  # noqa: E402
 
 draw_fleet_figures(
     snakemake.params.fleet,  # noqa: F821

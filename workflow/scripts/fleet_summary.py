@@ -1,9 +1,9 @@
-# The fleet's summary.md: qvm.fleet.write_fleet_summary.
+# The fleet's summary.md: qvm.stages.fleet.write_fleet_summary.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.fleet import write_fleet_summary  # noqa: E402
+from qvm.stages.fleet import write_fleet_summary  # noqa: E402
 
 write_fleet_summary(
     snakemake.params.fleet,  # noqa: F821

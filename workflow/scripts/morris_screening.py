@@ -1,9 +1,9 @@
-# Morris elementary effects of every metric, speed and tyre model: qvm.sensitivity_morris.run_morris.
+# Morris elementary effects of every metric, speed and tyre model: qvm.sensitivity.morris.run_morris.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.sensitivity_morris import run_morris  # noqa: E402
+from qvm.sensitivity.morris import run_morris  # noqa: E402
 
 run_morris(
     snakemake.params.vehicle,  # noqa: F821

@@ -1,10 +1,10 @@
-# The paper's stages in one job: qvm.study.run_verification, run_speed (every speed), run_oat and
+# The paper's stages in one job: qvm.stages.paper.run_verification, run_speed (every speed), run_oat and
 # gather_metrics, each writing its outputs as its own job did.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.study import gather_metrics, run_oat, run_speed, run_verification  # noqa: E402
+from qvm.stages.paper import gather_metrics, run_oat, run_speed, run_verification  # noqa: E402
 
 vehicle, params, out = snakemake.input.vehicle, snakemake.params, snakemake.output  # noqa: F821
 parts = list(out.parts)  # verification, one per speed, OAT

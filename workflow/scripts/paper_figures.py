@@ -1,4 +1,4 @@
-# The paper's figures in one job: qvm.figures.draw_verification_figures, draw_speed_figures and
+# The paper's figures in one job: qvm.stages.figures.draw_verification_figures, draw_speed_figures and
 # draw_oat_figures.
 import gc
 import sys
@@ -9,8 +9,8 @@ sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake i
 # more at the peak (sobol_figures 255 -> 270 MB, paper_figures 347 -> 362 MB).
 gc.set_threshold(10_000, 50, 100)
 
-from qvm.figures import draw_oat_figures, draw_speed_figures, draw_verification_figures  # noqa: E402
 from qvm.road import road_label, road_type  # noqa: E402
+from qvm.stages.figures import draw_oat_figures, draw_speed_figures, draw_verification_figures  # noqa: E402
 
 inp, out, params = snakemake.input, snakemake.output, snakemake.params  # noqa: F821
 road = snakemake.config["road"]  # noqa: F821

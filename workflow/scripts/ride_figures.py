@@ -1,9 +1,9 @@
-# Ride stage figures: road PSD, transmissibility, comfort, Sobol (qvm.ride_report.draw_ride_figures).
+# Ride stage figures: road PSD, transmissibility, comfort, Sobol (qvm.report.ride.draw_ride_figures).
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.ride_report import draw_ride_figures  # noqa: E402
+from qvm.report.ride import draw_ride_figures  # noqa: E402
 
 draw_ride_figures(
     snakemake.params.vehicle,  # noqa: F821

@@ -1,10 +1,10 @@
 # Ride stage: gather the speeds' Sobol metrics (spectral and time domain), then S1 and ST per
-# class, speed and tyre model (qvm.ride_study.analyze_ride_sobol).
+# class, speed and tyre model (qvm.stages.ride.analyze_ride_sobol).
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.ride_study import analyze_ride_sobol  # noqa: E402
+from qvm.stages.ride import analyze_ride_sobol  # noqa: E402
 
 analyze_ride_sobol(
     snakemake.params.vehicle,  # noqa: F821

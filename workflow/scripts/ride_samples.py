@@ -1,9 +1,9 @@
-# Ride stage: the Sobol design, first and total order (qvm.ride_study.make_ride_samples).
+# Ride stage: the Sobol design, first and total order (qvm.stages.ride.make_ride_samples).
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.ride_study import make_ride_samples  # noqa: E402
+from qvm.stages.ride import make_ride_samples  # noqa: E402
 
 make_ride_samples(
     snakemake.params.vehicle,  # noqa: F821

@@ -1,5 +1,5 @@
 # Ride stage: one (speed, chunk) job of the lift-off tyre's time-domain Sobol runs, every class
-# and tyre model (qvm.ride_study.run_ride_sobol_chunk).
+# and tyre model (qvm.stages.ride.run_ride_sobol_chunk).
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
@@ -9,7 +9,7 @@ import numba  # noqa: E402
 # as many kernel threads as the job was given: more would compete with the jobs beside it
 numba.set_num_threads(min(snakemake.threads, numba.config.NUMBA_NUM_THREADS))  # noqa: F821
 
-from qvm.ride_study import run_ride_sobol_chunk  # noqa: E402
+from qvm.stages.ride import run_ride_sobol_chunk  # noqa: E402
 
 run_ride_sobol_chunk(
     snakemake.params.vehicle,  # noqa: F821

@@ -1,9 +1,9 @@
-# Ride stage summary: ride/summary.md (qvm.ride_report.write_ride_summary).
+# Ride stage summary: ride/summary.md (qvm.report.ride.write_ride_summary).
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.ride_report import write_ride_summary  # noqa: E402
+from qvm.report.ride import write_ride_summary  # noqa: E402
 
 write_ride_summary(
     snakemake.params.vehicle,  # noqa: F821

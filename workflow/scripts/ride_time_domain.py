@@ -1,10 +1,10 @@
 # Ride stage: the reference vehicle simulated on each class's generated road, next to the
-# spectral values (qvm.ride_study.run_time_domain).
+# spectral values (qvm.stages.ride.run_time_domain).
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.ride_study import run_time_domain  # noqa: E402
+from qvm.stages.ride import run_time_domain  # noqa: E402
 
 run_time_domain(
     snakemake.params.vehicle,  # noqa: F821

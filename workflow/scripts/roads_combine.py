@@ -1,9 +1,9 @@
-# The roads' indices and reference metrics in two tables, road first: qvm.roads_study.combine_roads.
+# The roads' indices and reference metrics in two tables, road first: qvm.stages.roads.combine_roads.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.roads_study import combine_roads  # noqa: E402
+from qvm.stages.roads import combine_roads  # noqa: E402
 
 combine_roads(
     snakemake.params.names,  # noqa: F821

@@ -1,9 +1,9 @@
-# The roads study's figures, ST by road per tyre model: qvm.roads_study.draw_roads_figures.
+# The roads study's figures, ST by road per tyre model: qvm.stages.roads.draw_roads_figures.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.roads_study import draw_roads_figures  # noqa: E402
+from qvm.stages.roads import draw_roads_figures  # noqa: E402
 
 draw_roads_figures(
     snakemake.params.study,  # noqa: F821

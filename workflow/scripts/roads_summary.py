@@ -1,9 +1,9 @@
-# The roads study's summary.md: qvm.roads_study.write_roads_summary.
+# The roads study's summary.md: qvm.stages.roads.write_roads_summary.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.roads_study import write_roads_summary  # noqa: E402
+from qvm.stages.roads import write_roads_summary  # noqa: E402
 
 write_roads_summary(
     snakemake.params.study,  # noqa: F821

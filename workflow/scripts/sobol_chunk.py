@@ -1,4 +1,4 @@
-# One (speed, chunk) job of the Sobol stage, every tyre model: qvm.study.run_sobol_chunk.
+# One (speed, chunk) job of the Sobol stage, every tyre model: qvm.stages.paper.run_sobol_chunk.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
@@ -8,7 +8,7 @@ import numba  # noqa: E402
 # as many kernel threads as the job was given: more would compete with the jobs beside it
 numba.set_num_threads(min(snakemake.threads, numba.config.NUMBA_NUM_THREADS))  # noqa: F821
 
-from qvm.study import run_sobol_chunk  # noqa: E402
+from qvm.stages.paper import run_sobol_chunk  # noqa: E402
 
 for tire, metrics, series in zip(
     snakemake.params.tires,  # noqa: F821

@@ -1,9 +1,9 @@
-# Sobol indices of exceedance indicators and their probabilities: qvm.sensitivity_exceedance.analyze_exceedance.
+# Sobol indices of exceedance indicators and their probabilities: qvm.sensitivity.exceedance.analyze_exceedance.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.sensitivity_exceedance import analyze_exceedance  # noqa: E402
+from qvm.sensitivity.exceedance import analyze_exceedance  # noqa: E402
 
 analyze_exceedance(
     snakemake.params.vehicle,  # noqa: F821

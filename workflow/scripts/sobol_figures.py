@@ -1,4 +1,4 @@
-# Sobol index charts and the output distributions: qvm.figures.draw_sobol_figures and
+# Sobol index charts and the output distributions: qvm.stages.figures.draw_sobol_figures and
 # qvm.plots.distributions.draw_distributions_figure.
 import gc
 import sys
@@ -9,8 +9,8 @@ sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake i
 # more at the peak (sobol_figures 255 -> 270 MB, paper_figures 347 -> 362 MB).
 gc.set_threshold(10_000, 50, 100)
 
-from qvm.figures import draw_sobol_figures  # noqa: E402
 from qvm.plots.distributions import draw_distributions_figure  # noqa: E402
+from qvm.stages.figures import draw_sobol_figures  # noqa: E402
 
 draw_sobol_figures(
     snakemake.input.indices,  # noqa: F821

@@ -1,12 +1,12 @@
 # Gather the Sobol chunks' metrics, then the indices of every metric, tyre model and speed and the
-# metrics' distributions: qvm.study.gather_sobol_metrics, qvm.study.analyze_sobol and
-# qvm.sensitivity_stages.write_output_distributions.
+# metrics' distributions: qvm.stages.paper.gather_sobol_metrics, qvm.stages.paper.analyze_sobol and
+# qvm.stages.sensitivity.write_output_distributions.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.sensitivity_stages import write_output_distributions  # noqa: E402
-from qvm.study import analyze_sobol, gather_sobol_metrics  # noqa: E402
+from qvm.stages.paper import analyze_sobol, gather_sobol_metrics  # noqa: E402
+from qvm.stages.sensitivity import write_output_distributions  # noqa: E402
 
 gather_sobol_metrics(snakemake.input.parts, snakemake.output.metrics)  # noqa: F821
 analyze_sobol(

@@ -1,9 +1,9 @@
-# Borgonovo's delta and PAWN of every metric: qvm.sensitivity_stages.analyze_moment_free.
+# Borgonovo's delta and PAWN of every metric: qvm.stages.sensitivity.analyze_moment_free.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.sensitivity_stages import analyze_moment_free  # noqa: E402
+from qvm.stages.sensitivity import analyze_moment_free  # noqa: E402
 
 analyze_moment_free(
     snakemake.params.vehicle,  # noqa: F821

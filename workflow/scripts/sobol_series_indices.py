@@ -1,9 +1,9 @@
-# Time-resolved and aggregated Sobol indices of the stored series: qvm.sensitivity_stages.analyze_sobol_series.
+# Time-resolved and aggregated Sobol indices of the stored series: qvm.stages.sensitivity.analyze_sobol_series.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.sensitivity_stages import analyze_sobol_series  # noqa: E402
+from qvm.stages.sensitivity import analyze_sobol_series  # noqa: E402
 
 analyze_sobol_series(
     snakemake.params.vehicle,  # noqa: F821

@@ -1,4 +1,4 @@
-# Time-resolved Sobol indices over the channels' variance: qvm.figures.draw_time_index_figure.
+# Time-resolved Sobol indices over the channels' variance: qvm.stages.figures.draw_time_index_figure.
 import gc
 import sys
 
@@ -8,7 +8,7 @@ sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake i
 # more at the peak (sobol_figures 255 -> 270 MB, paper_figures 347 -> 362 MB).
 gc.set_threshold(10_000, 50, 100)
 
-from qvm.figures import draw_time_index_figure  # noqa: E402
+from qvm.stages.figures import draw_time_index_figure  # noqa: E402
 
 draw_time_index_figure(
     snakemake.input.time,  # noqa: F821

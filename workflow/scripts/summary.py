@@ -1,11 +1,11 @@
 # The report's text and tables: the time-resolved index tables of every tyre model stacked
-# (qvm.store.concat_tables), the index tables (qvm.report.write_index_tables) and the
-# human-readable summary (qvm.report.write_summary).
+# (qvm.store.concat_tables), the index tables (qvm.report.summary.write_index_tables) and the
+# human-readable summary (qvm.report.summary.write_summary).
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.report import write_index_tables, write_summary  # noqa: E402
+from qvm.report.summary import write_index_tables, write_summary  # noqa: E402
 from qvm.road import road_label  # noqa: E402
 from qvm.store import concat_tables  # noqa: E402
 

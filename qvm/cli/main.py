@@ -1,0 +1,301 @@
+"""The ``qvm`` command line (docs/design.md, section 2).
+
+``qvm simulate``
+    One vehicle over one road at one or more speeds: writes the time series to Parquet and
+    prints the metrics, as a table or (``--json``) as JSON.
+``qvm ride``, ``qvm iri``
+    Spectral ride figures on an ISO 8608 road; the IRI of a profile (:mod:`qvm.cli.ride`).
+``qvm check CONFIG``
+    Validates a study config and its vehicle file and prints the resolved config.
+``qvm runs``
+    Lists, compares and verifies tracked workflow runs and logs them to MLflow (:mod:`qvm.runs`).
+
+Errors go to stderr with the file (or flag), the key and the rule, and exit with status 2;
+warnings (an implausible vehicle parameter or road height, a run that leaves a measured road)
+go to stderr as one line each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import warnings
+
+import yaml
+
+from qvm import schemas
+from qvm.cli import ride, roads
+from qvm.cli.common import check_speeds, default_speeds, format_table, warn
+from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
+from qvm.road import ISO8608Road, RoadError, SineInTime
+from qvm.study.config import load_config, locate_vehicle
+from qvm.vehicle.parameters import LAJQI2012, VehicleFileError, load_vehicle
+
+__all__ = ["main"]
+
+
+def _simulate_command(args) -> int:
+    spec = LAJQI2012 if args.vehicle is None else load_vehicle(args.vehicle)
+    road = roads.road_from_args(args, "simulate")
+    speeds = [None] if isinstance(road, SineInTime) else check_speeds(args.speed or default_speeds())
+    if args.out and len(speeds) > 1 and "{speed}" not in args.out:
+        raise ValueError(
+            f"--out {args.out!r}: several speeds need a '{{speed}}' placeholder in the file name"
+        )
+    durations = [roads.run_duration(road, speed, args.duration, args.dt, "simulate") for speed in speeds]
+    # the ride measures (computed in the solver loop, at about twice the cost per step): by
+    # default on the random road only, where they are the point and a run lasts long enough to settle
+    ride_on = args.comfort or isinstance(road, ISO8608Road)
+    if args.settle is not None and not ride_on:
+        raise ValueError("--settle applies to the ride measures: add --comfort (on for iso8608 roads)")
+    settle = ride.settle_time(spec, args.settle, durations) if ride_on else None
+    from qvm.runs.progress import Progress
+    from qvm.solve import simulate  # numba only for the command that simulates
+
+    progress = Progress(len(speeds), "qvm simulate")  # a line every 10 s when many speeds take long
+    rows = []
+    for speed, duration in zip(speeds, durations, strict=True):
+        if args.duration == roads.END:
+            print(f"qvm simulate: {speed:g} km/h to the road's end: {duration:g} s", file=sys.stderr)
+        result = simulate(
+            spec,
+            road,
+            speed,
+            dt=args.dt,
+            duration=duration,
+            method=args.method,
+            keep_states=args.out is not None,
+            tire=args.tire,
+            comfort=ride_on,
+            settle=settle if ride_on else 0.0,
+        )
+        if args.out:
+            _write_series(result, args.out, spec, road, speed)
+        row = {"speed_kmh": speed, **{name: float(result.metrics[name][0]) for name in METRIC_UNITS}}
+        if ride_on:
+            row |= {"settling_time": settle, **{n: float(result.metrics[n][0]) for n in RIDE_METRIC_UNITS}}
+        rows.append(row)
+        progress.advance(1)
+    progress.finish()
+    if args.json:
+        print(json.dumps(rows))
+    else:
+        print(spec.name)
+        print(format_table(rows, METRIC_UNITS))
+        if ride_on:
+            print(f"\nride measures after the first {settle:.4g} s (settling time)")
+            print(format_table(rows, RIDE_METRIC_UNITS))
+    return 0
+
+
+def _write_series(result, pattern, spec, road, speed):
+    from qvm.store import write_table
+
+    path = pattern.format(speed=f"{speed:g}" if speed is not None else "none")
+    frame = result.to_frame(run=0)
+    write_table(frame, path, metadata={"vehicle": spec.name, "road": repr(road), "speed_kmh": speed})
+    print(f"wrote {path}", file=sys.stderr)
+
+
+# --- qvm runs [compare A B | verify RUN | export-mlflow RUN]: the registry of runs (qvm.runs) ---------------------
+
+
+def _runs_list_command(args) -> int:
+    from qvm import runs
+
+    registry = runs.build_registry(args.results)
+    print(runs.format_registry(registry))
+    if not args.no_write and not registry.empty:  # no runs, no registry (and no results/ made)
+        path = runs.write_registry(args.results, registry)
+        print(f"wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _runs_compare_command(args) -> int:
+    from qvm import runs
+
+    comparison = runs.compare_runs(args.a, args.b, args.results)
+    print(runs.format_comparison(comparison), end="")
+    if args.figure:
+        runs.comparison_figure(comparison, args.figure, dpi=args.dpi)
+        print(f"wrote {args.figure}", file=sys.stderr)
+    return 0
+
+
+def _runs_verify_command(args) -> int:
+    from qvm import runs
+
+    result = runs.verify_run(args.run, args.results)
+    print(result)
+    return 0 if result.ok else 1
+
+
+def _runs_export_mlflow_command(args) -> int:
+    from qvm.runs import mlflow
+
+    print(mlflow.export_run(args.run, args.results, args.tracking_uri))
+    return 0
+
+
+def _add_runs_parser(subparsers) -> None:
+    """Register ``qvm runs`` (list), ``qvm runs compare A B``, ``verify RUN`` and ``export-mlflow RUN``."""
+
+    def results_option(parser, default):
+        parser.add_argument(
+            "--results",
+            default=default,
+            help="the results folder holding <study>/run.json (default: results)",
+        )
+
+    runs = subparsers.add_parser(
+        "runs", help="list tracked runs and write results/runs.parquet; compare or verify runs"
+    )
+    results_option(runs, "results")
+    runs.add_argument("--no-write", action="store_true", help="do not write results/runs.parquet")
+    runs.set_defaults(func=_runs_list_command)
+    sub = runs.add_subparsers(dest="runs_command")
+    compare = sub.add_parser("compare", help="what differs between two runs (study names or run ids)")
+    compare.add_argument("a", help="run A: a study name (its current run), a run id or a unique prefix")
+    compare.add_argument("b", help="run B")
+    compare.add_argument("--figure", help="also write a PNG of both runs' ST indices per metric and speed")
+    compare.add_argument("--dpi", type=int, default=120, help="resolution of the figure (default 120)")
+    results_option(compare, argparse.SUPPRESS)
+    compare.set_defaults(func=_runs_compare_command)
+    verify = sub.add_parser("verify", help="check a run's files against the sha256 in its manifest")
+    verify.add_argument("run", help="a study name (its current run), a run id or a unique prefix")
+    results_option(verify, argparse.SUPPRESS)
+    verify.set_defaults(func=_runs_verify_command)
+    export = sub.add_parser(
+        "export-mlflow",
+        help="log a finished run to MLflow from its manifest (e.g. after the tracking URI failed)",
+        description="Log a finished run as an MLflow run in the experiment named after its study: "
+        "params, metrics, tags and artifacts as the workflow logs them (qvm.runs.mlflow). A run "
+        "logged before is not logged twice; its report.html is added if snakemake --report wrote "
+        "it since. Needs the mlflow extra (pip install -e '.[mlflow]').",
+    )
+    export.add_argument("run", help="a study name (its current run), a run id or a unique prefix")
+    export.add_argument(
+        "--tracking-uri", default="", help="MLflow tracking URI (default: $MLFLOW_TRACKING_URI)"
+    )
+    results_option(export, argparse.SUPPRESS)
+    export.set_defaults(func=_runs_export_mlflow_command)
+
+
+def _check_command(args) -> int:
+    config = load_config(*args.config)
+    print(f"# {', '.join(args.config)}: valid; vehicle file {locate_vehicle(config, *args.config)}")
+    print(yaml.safe_dump(config, sort_keys=False), end="")
+    return 0
+
+
+def _add_check_parser(subparsers) -> None:
+    check = subparsers.add_parser(
+        "check",
+        help="validate a study config and its vehicle file; print the resolved config",
+        description="Validate a study config (qvm/schemas/config.schema.yaml, then the cross-key rules) "
+        "and its vehicle file (qvm/schemas/vehicle.schema.yaml), and print the config with the "
+        "schema's defaults filled in as YAML. A relative 'vehicle' path is looked up in the working "
+        "directory first and, if absent there, in the config file's folder and each of its parents "
+        "(the project root, where Snakemake runs, for config/config.yaml). Several files are layered "
+        "as Snakemake layers the Snakefile's config/config.yaml and each --configfile, e.g. "
+        "'qvm check config/config.yaml config/studies/passenger_car.yaml'. Exits 0 if valid, else "
+        "prints the file, the key and the rule broken to stderr and exits 2.",
+    )
+    check.add_argument(
+        "config",
+        nargs="+",
+        help="study config file(s) (YAML), merged in order, e.g. config/config.yaml config/studies/x.yaml",
+    )
+    check.set_defaults(func=_check_command)
+
+
+def _add_simulate_parser(subparsers, tires) -> None:
+    sim = subparsers.add_parser("simulate", help="simulate one vehicle on one road and print its metrics")
+    sim.add_argument("--vehicle", help="vehicle file (YAML); default: the paper's Table 1 vehicle")
+    speeds = " ".join(f"{v:g}" for v in default_speeds())
+    sim.add_argument("--speed", type=float, nargs="+", help=f"speed(s) [km/h]; default: {speeds}")
+    sim.add_argument(
+        "--out", help="Parquet file for the time series; '{speed}' in the name for several speeds"
+    )
+    group = sim.add_mutually_exclusive_group()
+    group.add_argument(
+        "--road",
+        help="road profile CSV with header 'distance,height' [m], or a generated ISO 8608 road "
+        "iso8608:<class letter A-H | G_d(n0) in m^3> (with --road-length and --seed); "
+        "default: the paper's bumps",
+    )
+    group.add_argument(
+        "--sine",
+        type=float,
+        nargs=2,
+        metavar=("AMPLITUDE", "OMEGA"),
+        help="sine road in time, z_r = AMPLITUDE sin(OMEGA t) [m, rad/s]",
+    )
+    roads.add_generated_road_arguments(sim)
+    roads.add_profile_arguments(sim)
+    # the defaults of a study config (qvm/schemas/config.schema.yaml): the paper's study
+    dt, duration = (schemas.default("config", "simulation", key) for key in ("dt", "duration"))
+    sim.add_argument("--dt", type=float, default=dt, help=f"time step [s] (default {dt:g})")
+    sim.add_argument(
+        "--duration",
+        type=roads.duration,
+        default=duration,
+        help=f"simulated time [s] (default {duration:g}), or '{roads.END}': to the end of the road at each "
+        "speed (road length / speed, down to a whole step)",
+    )
+    ride.add_ride_measure_arguments(sim)
+    sim.add_argument(
+        "--method",
+        default="auto",
+        help="auto (default: exact for the linear model, events otherwise), exact, events, rk4, "
+        "or a solve_ivp method such as DOP853",
+    )
+    sim.add_argument(
+        "--tire",
+        choices=tires,
+        default=tires[0],  # the schema lists the paper's first
+        help="tyre contact: linear (the paper; pulls when f_z < 0) or liftoff (pushes only)",
+    )
+    sim.add_argument(
+        "--json",
+        action="store_true",
+        help="print the metrics as JSON: a list with one object per speed, keys speed_kmh and every "
+        "metric; with the ride measures also settling_time [s] and " + ", ".join(RIDE_METRIC_UNITS),
+    )
+    sim.set_defaults(func=_simulate_command)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="qvm", description="Quarter-vehicle suspension simulation.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    tires = schemas.load("config")["properties"]["tire_models"]["items"]["enum"]
+    _add_simulate_parser(sub, tires)
+    ride.add_ride_parser(sub, tires)
+    ride.add_iri_parser(sub)
+    _add_check_parser(sub)
+    _add_runs_parser(sub)  # qvm runs [compare A B | verify RUN | export-mlflow RUN]
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    with warnings.catch_warnings():
+        # qvm's warnings (PlausibilityWarning) as one line on stderr, not with a source line
+        warnings.filterwarnings("default", category=UserWarning)
+        warnings.showwarning = lambda message, *_: warn(args.command, message)
+        try:
+            return args.func(args)
+        except BrokenPipeError:  # the reader left (`qvm check ... | head`): not an error of ours
+            # Python would still try to flush stdout at exit and complain: point it at devnull
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 0
+        except (VehicleFileError, RoadError, ValueError, KeyError, OSError) as exc:
+            print(f"qvm {args.command}: error: {exc}", file=sys.stderr)
+            return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

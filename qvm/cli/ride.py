@@ -1,0 +1,220 @@
+"""``qvm ride``, ``qvm iri`` and the time-domain ride measures of ``qvm simulate``.
+
+``qvm ride``
+    The stationary RMS figures of the linear model on an ISO 8608 road by the frequency-domain
+    route (:func:`qvm.measures.spectral.stationary_rms`), with the comfort label of ISO 2631-1 Annex C.
+``qvm iri``
+    The International Roughness Index of a profile CSV per segment (:func:`qvm.measures.iri.iri`).
+
+The time-domain measures of ``qvm simulate`` come from the solver loop
+(``qvm.simulate(..., comfort=True, settle=...)``), after a settling time
+(:func:`settle_time`: :func:`qvm.measures.spectral.settling_time` unless given): the vehicle and the Wk
+filter start from rest, so the start is dropped from the stationary measures (docs/ride.md).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+from qvm.cli import roads
+from qvm.cli.common import check_speeds, default_speeds, format_table
+from qvm.measures import comfort
+from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
+from qvm.measures.iri import INITIAL_LENGTH, INITIAL_STATES
+from qvm.measures.spectral import STATIONARY_METRICS, settling_time, stationary_rms
+from qvm.road import RoadError
+from qvm.vehicle.parameters import LAJQI2012, load_vehicle
+
+__all__ = [
+    "COMFORT_LABEL",
+    "RIDE_TABLE_UNITS",
+    "settle_time",
+    "add_ride_measure_arguments",
+    "add_ride_parser",
+    "add_iri_parser",
+]
+
+COMFORT_LABEL = "comfort_label"  # key of the ISO 2631-1 Annex C reaction in qvm ride's output
+# the columns of qvm ride: the spectral metrics and their units, then the label (no unit)
+RIDE_TABLE_UNITS = {
+    **{name: {**METRIC_UNITS, **RIDE_METRIC_UNITS}[name] for name in STATIONARY_METRICS},
+    COMFORT_LABEL: "",
+}
+IRI_UNITS = {"end": "m", "iri": "m/km"}  # the columns of qvm iri after its start [m]
+
+
+def settle_time(spec, settle, durations) -> float:
+    """The settling time of the ride measures, checked to leave an MTVV window in every run. [s]
+
+    Parameters
+    ----------
+    spec : VehicleSpec
+    settle : float or None
+        ``--settle``; None takes :func:`qvm.measures.spectral.settling_time` of the vehicle. [s]
+    durations : sequence of float
+        Simulated time of each run. [s]
+    """
+    source = "--settle" if settle is not None else "the settling time (qvm.measures.spectral.settling_time)"
+    value = float(settling_time(spec.parameters)[0]) if settle is None else float(settle)
+    if not value >= 0:
+        raise ValueError(f"--settle must be >= 0 s; got {settle!r}")
+    for duration in durations:
+        if duration - value < comfort.MTVV_WINDOW:
+            raise ValueError(
+                f"{source} of {value:.4g} s leaves {duration - value:.4g} s of a {duration:g} s run; the "
+                f"ride measures need at least {comfort.MTVV_WINDOW:g} s after it (the MTVV window): "
+                "give a longer --duration or a shorter --settle"
+            )
+    return value
+
+
+def add_ride_measure_arguments(parser) -> None:
+    """``--comfort`` and ``--settle`` of ``qvm simulate``: the ride measures and their settling time."""
+    parser.add_argument(
+        "--comfort",
+        action="store_true",
+        help="also compute the ride measures (ISO 2631-1 a_w, VDV, MTVV, crest factor; RMS tyre force, "
+        "DLC, RMS travel, after the settling time) on a profile CSV, the paper's bumps or the sine; "
+        "always on for an iso8608 road",
+    )
+    parser.add_argument(
+        "--settle",
+        type=float,
+        metavar="SECONDS",
+        help="time dropped at the start of the ride measures [s]; default the vehicle's and Wk's "
+        "settling time (qvm.measures.spectral.settling_time: transients decayed to 1e-3)",
+    )
+
+
+# --- qvm ride --------------------------------------------------------------------------------
+
+
+def _check_linear(spec, tire) -> None:
+    if tire != "linear" or not spec.suspension.is_linear:
+        what = (
+            "the lift-off tyre" if tire != "linear" else f"{spec.path or spec.name}: a nonlinear suspension"
+        )
+        raise ValueError(
+            f"{what}: the spectral route of qvm ride is for the linear model (linear spring, damper "
+            "and tyre); use qvm simulate --road iso8608:... --road-length L --seed S for this vehicle"
+        )
+
+
+def _ride_command(args) -> int:
+    spec = LAJQI2012 if args.vehicle is None else load_vehicle(args.vehicle)
+    _check_linear(spec, args.tire)
+    spectrum = roads.spectrum_from_args(args)
+    rows = []
+    for speed in check_speeds(args.speed or default_speeds()):
+        values = stationary_rms(spec.parameters, spectrum, speed)
+        row = {"speed_kmh": speed, **{name: float(values[name][0]) for name in STATIONARY_METRICS}}
+        row[COMFORT_LABEL] = comfort.comfort_label(row["rms_weighted_body_acc"])
+        rows.append(row)
+    if args.json:
+        print(json.dumps(rows))
+    else:
+        lo, hi = spectrum.band
+        print(
+            f"{spec.name}; ISO 8608 road G_d(n0) = {spectrum.gd_n0:g} m^3, w = {spectrum.waviness:g}, "
+            f"band {lo:g}-{hi:g} cycles/m; stationary, spectral"
+        )
+        print(format_table(rows, RIDE_TABLE_UNITS))
+    return 0
+
+
+def add_ride_parser(subparsers, tires) -> None:
+    """Register ``qvm ride``; ``tires`` are the tyre models of the config schema."""
+    ride = subparsers.add_parser(
+        "ride",
+        help="stationary ride figures of the linear model on an ISO 8608 road (spectral, no simulation)",
+        description="The stationary RMS body acceleration, ISO 2631-1 weighted a_w with its Annex C "
+        "comfort label, RMS dynamic tyre force, DLC (RMS tyre force over the static load) and RMS "
+        "suspension travel of the linear model on an ISO 8608 road, by integrating |H(f)|^2 G(f) "
+        "over the road's band (qvm.measures.spectral.stationary_rms): exact up to quadrature, no realisation "
+        "noise, no settling. Linear model only: for a nonlinear suspension or the lift-off tyre use "
+        "qvm simulate --road iso8608:... .",
+    )
+    ride.add_argument("--vehicle", help="vehicle file (YAML); default: the paper's Table 1 vehicle")
+    ride.add_argument(
+        "--road",
+        required=True,
+        help="iso8608:<class letter A-H (the class's geometric mean G_d(n0))> or iso8608:<G_d(n0) in m^3>",
+    )
+    ride.add_argument(
+        "--speed",
+        type=float,
+        nargs="+",
+        help=f"speed(s) [km/h]; default: {' '.join(f'{v:g}' for v in default_speeds())}",
+    )
+    roads.add_generated_road_arguments(ride, realisation=False)
+    ride.add_argument("--tire", choices=tires, default=tires[0], help="tyre contact: linear only (spectral)")
+    ride.add_argument(
+        "--json",
+        action="store_true",
+        help=f"print JSON: a list with one object per speed, keys speed_kmh, {', '.join(RIDE_TABLE_UNITS)}",
+    )
+    ride.set_defaults(func=_ride_command)
+
+
+# --- qvm iri ---------------------------------------------------------------------------------
+
+
+def _iri_command(args) -> int:
+    from qvm.measures.iri import iri
+
+    if not (math.isfinite(args.initial_length) and args.initial_length > 0):
+        raise RoadError(
+            f"--initial-length {args.initial_length:g}: must be > 0 m (the standard's is {INITIAL_LENGTH:g} m)"
+        )
+    profile = roads.profile_from_args(args, "iri")
+    records = iri(
+        profile, args.segment_length, initial=args.initial, initial_length=args.initial_length
+    ).records()
+    if args.json:
+        print(json.dumps(records))
+    else:
+        print(f"{args.road}: IRI (ASTM E1926) per segment")
+        print(format_table(records, IRI_UNITS, first="start", first_label="start [m]"))
+    return 0
+
+
+def add_iri_parser(subparsers) -> None:
+    """Register ``qvm iri``."""
+    parser = subparsers.add_parser(
+        "iri",
+        help="International Roughness Index of a profile CSV, per segment (ASTM E1926)",
+        description="The IRI of a measured profile by ASTM E1926 / World Bank TP-46 (qvm.measures.iri): the "
+        "Golden Car at 80 km/h over the profile smoothed by the 250 mm moving average, initial state "
+        "from the mean slope of the first 11 m (--initial), the standard's sample average per segment [m/km]. "
+        "Segments start at the profile's first sample, in the file's distances.",
+    )
+    parser.add_argument(
+        "--road", required=True, help="profile CSV with header 'distance,height' [m], >= 11 m"
+    )
+    parser.add_argument(
+        "--segment-length",
+        type=float,
+        metavar="L",
+        help="report the IRI of consecutive segments of L [m] (the last may be shorter); default one "
+        "segment, the whole profile",
+    )
+    parser.add_argument(
+        "--initial",
+        choices=INITIAL_STATES,
+        default="slope",
+        help="the Golden Car's initial state: 'slope' (ASTM E1926, the default) on a ramp of the "
+        "profile's mean slope over the first --initial-length; 'zero' at rest on a level road",
+    )
+    parser.add_argument(
+        "--initial-length",
+        type=float,
+        default=INITIAL_LENGTH,
+        metavar="L",
+        help=f"length over which --initial slope averages the slope [m] (default {INITIAL_LENGTH:g}, the standard's)",
+    )
+    roads.add_profile_arguments(parser, moving_average=False)  # the IRI applies its own average
+    parser.add_argument(
+        "--json", action="store_true", help="print JSON: a list of {start, end, iri} [m, m, m/km]"
+    )
+    parser.set_defaults(func=_iri_command)

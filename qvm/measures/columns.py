@@ -1,0 +1,93 @@
+"""Names, units and descriptions of the stored channels and metrics (docs/design.md, section 2).
+
+Plain data, importable without the compiled code: the tables, figures and the workflow's
+Snakefile need them, not numba. :mod:`qvm.measures.outputs` computes them.
+
+Two sets of metrics: :data:`METRIC_UNITS`, computed by every run, and
+:data:`RIDE_METRIC_UNITS`, the ISO 2631-1 comfort and road-holding measures computed when
+``qvm.simulate(..., comfort=True)`` asks for them. Each metric is either a **stationary**
+measure (an RMS, taken over t >= ``settle``: on a random road the vehicle and the Wk filter
+start from rest, docs/ride.md) or a **transient** (a peak, a dose, a count, over the whole run);
+:data:`STATIONARY_METRIC_NAMES` lists the first kind, and every description says which.
+"""
+
+__all__ = [
+    "CHANNEL_UNITS",
+    "METRIC_UNITS",
+    "METRIC_DESCRIPTIONS",
+    "METRIC_NAMES",
+    "RIDE_METRIC_UNITS",
+    "ALL_METRIC_UNITS",
+    "RIDE_METRIC_DESCRIPTIONS",
+    "RIDE_METRIC_NAMES",
+    "STATIONARY_METRIC_NAMES",
+]
+
+CHANNEL_UNITS = {
+    "t": "s",
+    "z_r": "m",
+    "z_u": "m",
+    "z_s": "m",
+    "v_u": "m/s",
+    "v_s": "m/s",
+    "a_u": "m/s^2",
+    "a_s": "m/s^2",
+    "f_tire": "N",
+    "f_z": "N",
+    "travel": "m",
+}
+METRIC_UNITS = {
+    "peak_body_acc": "m/s^2",
+    "rms_body_acc": "m/s^2",
+    "peak_tire_force": "N",
+    "min_tire_force": "N",
+    "max_travel": "m",
+    "contact_loss_s": "s",
+    "contact_loss_events": "1",
+}
+METRIC_DESCRIPTIONS = {
+    "peak_body_acc": "peak body acceleration max|a_s|, ride comfort; transient, whole run",
+    "rms_body_acc": "RMS body acceleration, ride comfort; stationary, t >= settle",
+    "peak_tire_force": "peak dynamic tyre force max|f_tire|, road holding; transient, whole run",
+    "min_tire_force": "minimum total tyre force min f_z (eq. 16); < 0 means the tyre left the road; "
+    "transient, whole run",
+    "max_travel": "maximum suspension travel max|z_s - z_u| (eq. 17); transient, whole run",
+    "contact_loss_s": "total time the tyre is off the road (linear tyre: f_z < 0); transient, whole run",
+    "contact_loss_events": "number of times f_z drops below 0; transient, whole run",
+}
+METRIC_NAMES = tuple(METRIC_UNITS)
+RIDE_METRIC_UNITS = {
+    "rms_weighted_body_acc": "m/s^2",
+    "vdv": "m/s^1.75",
+    "mtvv": "m/s^2",
+    "crest_factor": "1",
+    "rms_tire_force": "N",
+    "dlc": "1",
+    "rms_travel": "m",
+}
+RIDE_METRIC_DESCRIPTIONS = {
+    "rms_weighted_body_acc": "ISO 2631-1 a_w: RMS of the Wk-weighted body acceleration, ride comfort; "
+    "stationary, t >= settle",
+    "vdv": "ISO 2631-1 vibration dose value (sum a_w^4 dt)^(1/4), a dose cumulative over the exposure, "
+    "ride comfort; transient, whole run",
+    "mtvv": "ISO 2631-1 maximum transient vibration value: largest 1 s running RMS of a_w; transient, "
+    "whole run",
+    "crest_factor": "max|a_w| / a_w, both over t >= settle (ISO 2631-1: the basic method holds up to 9); "
+    "stationary, t >= settle",
+    "rms_tire_force": "RMS dynamic tyre force f_tire, road holding; stationary, t >= settle",
+    "dlc": "dynamic load coefficient: RMS f_tire over the static load g (m_s + m_u), road holding; "
+    "stationary, t >= settle",
+    "rms_travel": "RMS suspension travel z_s - z_u (eq. 17); stationary, t >= settle",
+}
+RIDE_METRIC_NAMES = tuple(RIDE_METRIC_UNITS)
+# the unit of every metric a run can compute: the core metrics, then the ride metrics
+ALL_METRIC_UNITS = {**METRIC_UNITS, **RIDE_METRIC_UNITS}
+# the metrics taken over t >= settle; every other one covers the whole run
+STATIONARY_METRIC_NAMES = (
+    "rms_body_acc",
+    "rms_weighted_body_acc",
+    "crest_factor",
+    "rms_tire_force",
+    "dlc",
+    "rms_travel",
+)

@@ -1,0 +1,154 @@
+"""Where a workflow's study config came from, and its resolution from those sources.
+
+Snakemake builds ``config`` from layers, each merged into the ones before by
+``snakemake.utils.update_config`` (recursive: a mapping merges key by key, a list or a scalar
+replaces what was there): the Snakefile's ``configfile:`` (``config/config.yaml``), then each
+``--configfile`` in the order given, then the ``--config`` overrides. Two things follow that
+the workflow corrects with what is here, in :func:`qvm.stages.checks.resolve` (called from
+``workflow/rules/common.smk``):
+
+- ``--config`` values are parsed with YAML's BaseLoader below the top level, so
+  ``speeds_kmh=[20,40]`` arrives as ``['20', '40']``; the overrides are typed by the schema
+  (:func:`qvm.schemas.typed_strings`) and merged again. Only the overrides: a string in a
+  config file is what its author wrote, typed by a full YAML parser, and stays refused.
+- the merged config no longer says which layer set a key; :class:`ConfigSources` does, so a
+  message names the file (or ``--config``) a bad value came from rather than every file read.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from qvm.vehicle.parameters import read_yaml
+
+__all__ = ["OVERRIDES", "ConfigSources", "workflow_sources"]
+
+OVERRIDES = "--config"  # the label of the command-line overrides in messages
+
+
+def _merge(config: dict, overrides: Mapping) -> None:
+    """Merge ``overrides`` into ``config`` in place, exactly as Snakemake merges its layers."""
+    from snakemake.utils import update_config  # snakemake is loaded only where it merges
+
+    update_config(config, overrides)
+
+
+def _shown(path) -> str:
+    """A config file's path as a user would type it: relative to the working directory if inside."""
+    relative = os.path.relpath(os.path.abspath(path))
+    return str(path) if relative.startswith("..") else relative
+
+
+def _read(path) -> Mapping:
+    """A config file's content; Snakemake read it already, so it is a mapping (else: nothing)."""
+    content = read_yaml(Path(path).read_text())
+    return content if isinstance(content, Mapping) else {}
+
+
+def _labelled(value, label: str):
+    """``value`` with every leaf (anything but a mapping) replaced by ``label``."""
+    if isinstance(value, Mapping):
+        return {key: _labelled(item, label) for key, item in value.items()}
+    return label
+
+
+class ConfigSources:
+    """The layers of a merged config, lowest precedence first, and which one set each key.
+
+    Parameters
+    ----------
+    layers : sequence of (str, Mapping)
+        ``(label, content)`` of each layer in the order merged: a config file's shown path and
+        its parsed content, and last :data:`OVERRIDES` with the ``--config`` mapping.
+    """
+
+    def __init__(self, layers: Sequence[tuple[str, Mapping]]):
+        self.layers = [(label, content) for label, content in layers]
+        self._origins: dict = {}
+        for label, content in self.layers:
+            _merge(self._origins, _labelled(content, label))
+
+    @classmethod
+    def read(cls, files=(), overrides=None) -> ConfigSources:
+        """The config files in the order Snakemake merged them, then the ``--config`` overrides."""
+        layers = [(_shown(path), _read(path)) for path in files]
+        if overrides:
+            layers.append((OVERRIDES, dict(overrides)))
+        return cls(layers)
+
+    def merged(self) -> dict:
+        """The config the layers make, merged as Snakemake merges them (before :func:`resolve`)."""
+        config: dict = {}
+        for _, content in self.layers:
+            _merge(config, copy.deepcopy(dict(content)))
+        return config
+
+    @property
+    def overrides(self) -> dict:
+        """The ``--config`` overrides as they came (empty without any)."""
+        return next((dict(content) for label, content in self.layers if label == OVERRIDES), {})
+
+    def __str__(self) -> str:
+        return ", ".join(label for label, _ in self.layers) or "config"
+
+    def origin(self, key: str) -> list[str]:
+        """The layers that set the dotted ``key`` (for a mapping, anything in it), in merge order.
+
+        A list is set whole by one layer, so ``road.bumps.0.length`` comes from the layer that set
+        ``road.bumps``. Empty if no layer set it: its value is the schema's default, or missing.
+        """
+        node = self._origins
+        for part in key.split("."):
+            if isinstance(node, str):
+                return [node]
+            if not isinstance(node, Mapping) or part not in node:
+                return []
+            node = node[part]
+        if isinstance(node, str):
+            return [node]
+        found = set(_labelled_leaves(node))
+        return [label for label, _ in self.layers if label in found]
+
+    def label(self, *keys: str) -> str:
+        """Where the values of ``keys`` came from, for the start of a message.
+
+        One source for all: its label (``config/studies/x.yaml``, ``--config``); several: each
+        with its keys (``config/config.yaml (simulation.dt, road.length); --config (speeds_kmh)``,
+        ``default`` where no layer set the key); none set any: every layer, in merge order.
+        """
+        found = [self.origin(key) for key in keys]
+        if not any(found):
+            return str(self)
+        grouped: dict[str, list[str]] = {}  # the source(s) -> their keys, in the order of keys
+        for key, labels in zip(keys, found, strict=True):
+            grouped.setdefault(", ".join(labels) or "default", []).append(key)
+        if len(grouped) == 1 and all(found):
+            return next(iter(grouped))
+        return "; ".join(f"{source} ({', '.join(names)})" for source, names in grouped.items())
+
+
+def workflow_sources(workflow) -> ConfigSources:
+    """The layers a running Snakemake workflow merged into ``config``, lowest first.
+
+    No public interface in Snakemake 9.x says which is which; these reads are those of
+    ``workflow/rules/common.smk`` (pinned by tests/test_config_overrides.py):
+    ``workflow.configfiles`` (every config file read: the ``--configfile`` ones, then the
+    Snakefile's), ``workflow.overwrite_configfiles`` (the ``--configfile`` ones),
+    ``workflow.config_settings.config`` (the ``--config`` overrides as Snakemake parsed them) and
+    ``workflow.config_settings.replace_workflow_config``.
+    """
+    settings = workflow.config_settings
+    given = list(workflow.overwrite_configfiles)
+    own = [] if settings.replace_workflow_config else workflow.configfiles[len(given) :]
+    return ConfigSources.read([*own, *given], settings.config)
+
+
+def _labelled_leaves(node):
+    for item in node.values():
+        if isinstance(item, Mapping):
+            yield from _labelled_leaves(item)
+        else:
+            yield item
