@@ -20,8 +20,8 @@ import pytest
 
 from qvm.cli.main import main
 from qvm.road import RoadError, SampledProfile
-from qvm.study.config import ConfigError, load_config
 from qvm.stages.checks import resolve
+from qvm.study.config import ConfigError, load_config
 from qvm.study.sources import ConfigSources
 from qvm.vehicle.parameters import PlausibilityWarning, VehicleFileError, load_vehicle
 
