@@ -30,6 +30,8 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check qvm tests benchmarks
 	$(BIN)/snakefmt --check Snakefile workflow
 	$(BIN)/snakemake --lint
+	# the package's layers and no import cycle (pyproject.toml [tool.importlinter])
+	$(BIN)/lint-imports
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_solver.py

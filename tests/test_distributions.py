@@ -212,7 +212,7 @@ def test_a_and_b_rows_estimate_a_probability_at_least_as_well_as_independent_dra
     # of a Saltelli design, the estimate from its A and B rows is unbiased and scatters no more than
     # over 2N independent draws (the binomial standard deviation): the Wilson interval of
     # sobol/distributions.parquet is then conservative, and covers the truth
-    from qvm.stages.sensitivity import ab_rows
+    from qvm.sensitivity.sobol import ab_rows
 
     problem = {"num_vars": 3, "names": ["x1", "x2", "x3"], "bounds": [[0, 1]] * 3}
     n_base, truth = 256, 0.32

@@ -14,6 +14,7 @@ from workflow_helpers import external_references
 from qvm.measures.columns import METRIC_NAMES
 from qvm.report import summary as report
 from qvm.runs import compare
+from qvm.sensitivity import degenerate as degenerate_rule
 from qvm.vehicle.parameters import PARAMETER_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -90,7 +91,7 @@ def _sobol_metrics(n=1000):
 
 
 def test_degenerate_metrics_is_the_modal_share_rule():
-    table = report.degenerate_metrics(_sobol_metrics())
+    table = degenerate_rule.degenerate_metrics(_sobol_metrics())
     assert list(dict.fromkeys(table["tire"])) == ["linear", "liftoff"]  # the paper's tyre first
     flagged = table[table["degenerate"]].set_index(["tire", "speed_kmh", "metric"])["reason"].to_dict()
     assert flagged == {
@@ -100,7 +101,7 @@ def test_degenerate_metrics_is_the_modal_share_rule():
     share = table.set_index(["tire", "speed_kmh", "metric"])["modal_fraction"]
     assert share[("linear", 10.0, "min_tire_force")] == pytest.approx(0.85)
     assert share[("linear", 10.0, "peak_body_acc")] == pytest.approx(1e-3)  # every value once
-    assert report.DEGENERATE_MODAL_FRACTION == 0.9
+    assert degenerate_rule.DEGENERATE_MODAL_FRACTION == 0.9
 
 
 def _indices_with(half_widths: dict):
@@ -123,7 +124,7 @@ def test_decision_grade_n_scales_the_widest_half_width_as_one_over_sqrt_n():
             ("liftoff", "min_tire_force"): 1.3,
         }
     )
-    degenerate = report.degenerate_metrics(_sobol_metrics())
+    degenerate = degenerate_rule.degenerate_metrics(_sobol_metrics())
     n = report.decision_grade_n(indices, 1024, degenerate).set_index("metric")
     # 1024 (1.35 * 0.1 / 0.05)^2 = 7465 -> 8192; 0.03 is narrow enough at 1024 already
     assert n.loc["peak_body_acc", "n_base"] == 8192 and n.loc["min_tire_force", "n_base"] == 1024

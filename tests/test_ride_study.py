@@ -31,6 +31,7 @@ from qvm.stages.ride import (
 )
 from qvm.store import read_table, read_units, write_table
 from qvm.study.config import ConfigError
+from qvm.study.resources import ride_sobol_chunk_resources
 from qvm.study.ride import (
     RIDE_UNITS,
     SOBOL_TIME_DOMAIN_EXTRA,
@@ -38,7 +39,6 @@ from qvm.study.ride import (
     check_ride,
     ride_road,
     ride_sobol_chunk_count,
-    ride_sobol_chunk_resources,
     ride_spectrum,
     ride_stored_values,
 )

@@ -51,7 +51,7 @@ def _simulate_command(args) -> int:
     if args.settle is not None and not ride_on:
         raise ValueError("--settle applies to the ride measures: add --comfort (on for iso8608 roads)")
     settle = ride.settle_time(spec, args.settle, durations) if ride_on else None
-    from qvm.runs.progress import Progress
+    from qvm.runs.progress import Progress  # pandas (qvm.runs): not for qvm check or --help
     from qvm.solve import simulate  # numba only for the command that simulates
 
     progress = Progress(len(speeds), "qvm simulate")  # a line every 10 s when many speeds take long
@@ -91,7 +91,7 @@ def _simulate_command(args) -> int:
 
 
 def _write_series(result, pattern, spec, road, speed):
-    from qvm.store import write_table
+    from qvm.store import write_table  # pyarrow: only when --out asks for a table
 
     path = pattern.format(speed=f"{speed:g}" if speed is not None else "none")
     frame = result.to_frame(run=0)
@@ -103,7 +103,7 @@ def _write_series(result, pattern, spec, road, speed):
 
 
 def _runs_list_command(args) -> int:
-    from qvm import runs
+    from qvm import runs  # pandas: only for the runs commands
 
     registry = runs.build_registry(args.results)
     print(runs.format_registry(registry))
@@ -114,7 +114,7 @@ def _runs_list_command(args) -> int:
 
 
 def _runs_compare_command(args) -> int:
-    from qvm import runs
+    from qvm import runs  # pandas: only for the runs commands
 
     comparison = runs.compare_runs(args.a, args.b, args.results)
     print(runs.format_comparison(comparison), end="")
@@ -125,7 +125,7 @@ def _runs_compare_command(args) -> int:
 
 
 def _runs_verify_command(args) -> int:
-    from qvm import runs
+    from qvm import runs  # pandas: only for the runs commands
 
     result = runs.verify_run(args.run, args.results)
     print(result)
@@ -133,7 +133,7 @@ def _runs_verify_command(args) -> int:
 
 
 def _runs_export_mlflow_command(args) -> int:
-    from qvm.runs import mlflow
+    from qvm.runs import mlflow  # mlflow: an optional extra, only for export-mlflow
 
     print(mlflow.export_run(args.run, args.results, args.tracking_uri))
     return 0

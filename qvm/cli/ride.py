@@ -161,7 +161,7 @@ def add_ride_parser(subparsers, tires) -> None:
 
 
 def _iri_command(args) -> int:
-    from qvm.measures.iri import iri
+    from qvm.measures.iri import iri  # scipy.signal: only for qvm iri
 
     if not (math.isfinite(args.initial_length) and args.initial_length > 0):
         raise RoadError(

@@ -12,6 +12,11 @@ start from rest, docs/ride.md) or a **transient** (a peak, a dose, a count, over
 """
 
 __all__ = [
+    "METRIC_FORMATS",
+    "PAPER_TYRE",
+    "TIRE_ORDER",
+    "format_metric",
+    "tire_order",
     "CHANNEL_UNITS",
     "METRIC_UNITS",
     "METRIC_DESCRIPTIONS",
@@ -91,3 +96,36 @@ STATIONARY_METRIC_NAMES = (
     "dlc",
     "rms_travel",
 )
+
+# One format per metric wherever the summary prints it (units: qvm.measures.columns.ALL_METRIC_UNITS)
+METRIC_FORMATS = {
+    "peak_body_acc": ".3f",
+    "rms_body_acc": ".3f",
+    "peak_tire_force": ".0f",
+    "min_tire_force": ".0f",
+    "max_travel": ".4f",
+    "contact_loss_s": ".3f",
+    "contact_loss_events": ".0f",
+    "rms_weighted_body_acc": ".3f",
+    "vdv": ".3f",
+    "mtvv": ".3f",
+    "crest_factor": ".2f",
+    "rms_tire_force": ".0f",
+    "dlc": ".4f",
+    "rms_travel": ".5f",
+}
+TIRE_ORDER = ("linear", "liftoff")  # the paper's tyre first, everywhere
+PAPER_TYRE = "(linear tyre model)"  # every paper figure of a vehicle response names its tyre model
+
+
+def format_metric(metric: str, value) -> str:
+    """``value`` of ``metric`` in the one format the summary uses for it (no unit)."""
+    text = format(float(value), METRIC_FORMATS.get(metric, ".4g"))
+    return text.lstrip("-") if float(text) == 0 else text  # no "-0"
+
+
+def tire_order(tires) -> list[str]:
+    """The tyre models in ``tires``, each once: linear first, then lift-off, then any other."""
+    tires = list(dict.fromkeys(tires))
+    rank = {tire: k for k, tire in enumerate(TIRE_ORDER)}
+    return sorted(tires, key=lambda tire: (rank.get(tire, len(rank)), tires.index(tire)))

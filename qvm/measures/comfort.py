@@ -107,7 +107,7 @@ def wk_zpk():
     poles : ndarray, shape (8,), complex
     gain : float
     """
-    import scipy.signal
+    import scipy.signal  # scipy: not in the Snakefile's parse (the config checks import this module)
 
     w = {key: 2 * np.pi * value for key, value in WK_PARAMETERS.items() if key.startswith("f")}
     q = WK_PARAMETERS
@@ -131,7 +131,7 @@ def wk_magnitude(frequency):
     frequency : array_like
         f. [Hz]
     """
-    import scipy.signal
+    import scipy.signal  # scipy: not in the Snakefile's parse
 
     f = np.asarray(frequency, dtype=float)
     _, response = scipy.signal.freqs_zpk(*wk_zpk(), worN=2 * np.pi * f.ravel())
@@ -151,7 +151,7 @@ def wk_sos(dt):
     ndarray, shape (4, 6)
         Rows (b0, b1, b2, 1, a1, a2) of ``scipy.signal.sosfilt``, run from a zero state.
     """
-    import scipy.signal
+    import scipy.signal  # scipy: not in the Snakefile's parse
 
     dt = float(dt)
     if not np.isfinite(dt) or dt <= 0:
@@ -180,7 +180,7 @@ def weight_acceleration(acceleration, dt, axis=-1):
     -------
     ndarray, the shape of ``acceleration``
     """
-    import scipy.signal
+    import scipy.signal  # scipy: not in the Snakefile's parse
 
     return scipy.signal.sosfilt(wk_sos(dt), np.asarray(acceleration, dtype=float), axis=axis)
 

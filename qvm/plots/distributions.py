@@ -1,7 +1,7 @@
 """The output distributions of a Sobol study: a histogram of each metric at each speed.
 
 The histograms are of the design's A and B runs (2N draws from the parameters' distribution,
-:func:`qvm.stages.sensitivity.ab_rows`), the same runs as ``sobol/distributions.parquet``; the
+:func:`qvm.sensitivity.sobol.ab_rows`), the same runs as ``sobol/distributions.parquet``; the
 reference vehicle's value at each speed (the speeds stage) is marked by a dashed line.
 """
 
@@ -14,9 +14,12 @@ from matplotlib.lines import Line2D
 from matplotlib.ticker import MaxNLocator
 
 from qvm.measures.columns import ALL_METRIC_UNITS as METRIC_UNITS  # core and ride metrics
+from qvm.measures.columns import format_metric
 from qvm.plots import layout
 from qvm.plots.sobol import DEGENERATE_FACE, panel_note
-from qvm.report.summary import DEGENERATE_TIE, format_metric
+from qvm.sensitivity.degenerate import DEGENERATE_TIE
+from qvm.sensitivity.sobol import ab_rows
+from qvm.store import read_table
 
 __all__ = ["distributions_figure", "draw_distributions_figure"]
 
@@ -100,8 +103,6 @@ def draw_distributions_figure(
     ``sobol_metrics_path``: ``sobol/metrics.parquet``; ``metrics_path``: ``metrics.parquet``
     (the reference vehicle's rows are its ``case == "speeds"``).
     """
-    from qvm.stages.sensitivity import ab_rows
-    from qvm.store import read_table
 
     rows = [("tire", "==", tire)]
     frames = []

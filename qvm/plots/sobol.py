@@ -4,13 +4,14 @@ The first three draw their many bars, error bars, grid lines and cell labels wit
 of :mod:`qvm.plots.artists` rather than one matplotlib artist each.
 
 Every figure takes ``degenerate``: the cases whose metric is degenerate over the design
-(:func:`qvm.report.summary.degenerate_metrics`) with the reason, as text. Their indices are noise; they are
+(:func:`qvm.sensitivity.degenerate.degenerate_metrics`) with the reason, as text. Their indices are noise; they are
 not drawn, take no part in any scale, and their panel says "degenerate" and why.
 """
 
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 from matplotlib import colormaps
 from matplotlib.collections import LineCollection
 from matplotlib.container import ErrorbarContainer
@@ -396,7 +397,6 @@ def st_comparison_figure(indices_a, indices_b, path, *, labels, title, dpi=120, 
         panels are left empty.
     """
     degenerate = degenerate or {}
-    import pandas as pd
 
     both = pd.concat([indices_a.assign(run=0), indices_b.assign(run=1)], ignore_index=True)
     if "tire" not in both:

@@ -15,7 +15,8 @@ import scipy.signal
 from qvm.measures.columns import METRIC_DESCRIPTIONS, RIDE_METRIC_DESCRIPTIONS, STATIONARY_METRIC_NAMES
 from qvm.measures.comfort import wk_magnitude
 from qvm.measures.spectral import settling_time
-from qvm.report.summary import degenerate_metrics, render_template
+from qvm.report.summary import render_template
+from qvm.sensitivity.degenerate import degenerate_metrics
 from qvm.store import read_table
 from qvm.study.ride import (
     SOBOL_TIME_DOMAIN_EXTRA,
@@ -144,7 +145,7 @@ def _order(group: pd.DataFrame, keep) -> list[str]:
 def degenerate_cases(time_domain_metrics: pd.DataFrame) -> dict:
     """Reason by (road, speed_kmh, tire, metric) of the time-domain Sobol cases whose
     :data:`qvm.study.ride.SOBOL_TIME_DOMAIN_EXTRA` metric is degenerate
-    (:func:`qvm.report.summary.degenerate_metrics`: one value in most runs, e.g. never off the road)."""
+    (:func:`qvm.sensitivity.degenerate.degenerate_metrics`: one value in most runs, e.g. never off the road)."""
     out = {}
     for road, frame in time_domain_metrics.groupby("road", sort=False):
         table = degenerate_metrics(frame, metrics=list(SOBOL_TIME_DOMAIN_EXTRA))

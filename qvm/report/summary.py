@@ -16,22 +16,19 @@ import numpy as np
 import pandas as pd
 
 from qvm.measures.columns import ALL_METRIC_UNITS as UNITS
+from qvm.measures.columns import format_metric, tire_order
+from qvm.sensitivity.degenerate import DEGENERATE_MODAL_FRACTION, degenerate_metrics, flagged_cases
+from qvm.sensitivity.exceedance import exceedance_rows
+from qvm.sensitivity.morris import morris_rankings
 from qvm.store import atomic_path, read_table
 from qvm.vehicle.model import modes
 from qvm.vehicle.parameters import PARAMETER_NAMES, PARAMETER_UNITS, load_vehicle
 
 __all__ = [
     "CI_FLAG",
-    "DEGENERATE_MODAL_FRACTION",
-    "DEGENERATE_TIE",
     "HALF_WIDTH_MARGIN",
-    "METRIC_FORMATS",
-    "format_metric",
-    "tire_order",
-    "degenerate_metrics",
     "decision_grade_n",
     "time_convergence",
-    "flagged_cases",
     "render_template",
     "write_summary",
     "write_index_tables",
@@ -39,38 +36,10 @@ __all__ = [
 
 CI_FLAG = 0.05  # an index whose interval half-width exceeds this is flagged as not converged
 SIDE_BY_SIDE = ("peak_body_acc", "peak_tire_force", "contact_loss_s")  # metrics per tyre model
-# A metric that takes one value in at least this share of a case's Sobol runs is degenerate: its
-# variance rests on the other tenth of the runs or fewer, and so do the variance-based indices
-# (sample means of products of output differences), which then scatter far beyond [0, 1]. In the
-# default study the lift-off tyre's min_tire_force is 0 N in 98.8 % (10 km/h), 99.7 % (20 km/h) and
-# 100 % (40 km/h) of the runs; every other metric's most frequent value holds in at most 1.2 %.
-DEGENERATE_MODAL_FRACTION = 0.9
-# Values closer to each other than this times the largest |value| of the case count as one value
-# (a metric that is constant up to rounding has one value).
-DEGENERATE_TIE = 1e-9
-# One format per metric wherever the summary prints it (units: qvm.measures.columns.ALL_METRIC_UNITS)
-METRIC_FORMATS = {
-    "peak_body_acc": ".3f",
-    "rms_body_acc": ".3f",
-    "peak_tire_force": ".0f",
-    "min_tire_force": ".0f",
-    "max_travel": ".4f",
-    "contact_loss_s": ".3f",
-    "contact_loss_events": ".0f",
-    "rms_weighted_body_acc": ".3f",
-    "vdv": ".3f",
-    "mtvv": ".3f",
-    "crest_factor": ".2f",
-    "rms_tire_force": ".0f",
-    "dlc": ".4f",
-    "rms_travel": ".5f",
-}
 # The half-width a larger N is sized for, relative to 1/sqrt(N) scaling: bootstrap half-widths are
 # estimates too. Measured from N = 1024 to 8192 in the default study: the half-widths above 0.03
 # shrank to 0.29 ... 0.48 of their value where 1/sqrt(8) = 0.354 predicts; 1.35 covers the worst.
 HALF_WIDTH_MARGIN = 1.35
-TIRE_ORDER = ("linear", "liftoff")  # the paper's tyre first, everywhere
-PAPER_TYRE = "(linear tyre model)"  # every paper figure of a vehicle response names its tyre model
 
 
 @functools.cache
@@ -84,88 +53,6 @@ def _templates() -> jinja2.Environment:
     )
     environment.filters["metric"] = lambda value, metric: format_metric(metric, value)
     return environment
-
-
-def format_metric(metric: str, value) -> str:
-    """``value`` of ``metric`` in the one format the summary uses for it (no unit)."""
-    text = format(float(value), METRIC_FORMATS.get(metric, ".4g"))
-    return text.lstrip("-") if float(text) == 0 else text  # no "-0"
-
-
-def tire_order(tires) -> list[str]:
-    """The tyre models in ``tires``, each once: linear first, then lift-off, then any other."""
-    tires = list(dict.fromkeys(tires))
-    rank = {tire: k for k, tire in enumerate(TIRE_ORDER)}
-    return sorted(tires, key=lambda tire: (rank.get(tire, len(rank)), tires.index(tire)))
-
-
-def _modal(values: np.ndarray) -> tuple[float, float]:
-    """Most frequent value of ``values`` and the share of the values at it (see DEGENERATE_TIE)."""
-    scale = np.abs(values).max()
-    tie = DEGENERATE_TIE * scale
-    if values.max() - values.min() <= tie:
-        return float(np.median(values)), 1.0
-    bins, counts = np.unique(np.round(values / tie), return_counts=True)
-    k = counts.argmax()
-    return float(bins[k] * tie), counts[k] / len(values)
-
-
-def degenerate_metrics(sobol_metrics: pd.DataFrame, metrics=None) -> pd.DataFrame:
-    """Which metric of which case (tyre model, speed) is degenerate over the Sobol design.
-
-    A metric is degenerate when one value (values within :data:`DEGENERATE_TIE` times the
-    largest |value| taken as equal) holds in at least :data:`DEGENERATE_MODAL_FRACTION` of the
-    case's runs. Its variance-based indices are then noise and are not ranked; a
-    moment-independent measure (Borgonovo's delta, PAWN) is the tool for such a metric.
-
-    Parameters
-    ----------
-    sobol_metrics : DataFrame
-        The Sobol stage's metrics (``results/<study>/sobol/metrics.parquet``): ``speed_kmh``
-        [km/h], ``tire``, and one column per metric (units: :data:`qvm.measures.columns.ALL_METRIC_UNITS`).
-    metrics : list of str, optional
-        The metric columns to judge (default: every one of ALL_METRIC_UNITS in the table).
-
-    Returns
-    -------
-    DataFrame
-        One row per (tire, speed_kmh, metric), linear tyre first, speeds ascending: ``modal_value``
-        [metric's unit], ``modal_fraction`` [-], ``degenerate`` (bool) and ``reason`` (text, empty
-        when not degenerate), e.g. "0 N in 98.8 % of runs".
-    """
-    metrics = [m for m in UNITS if m in sobol_metrics] if metrics is None else list(metrics)
-    rows = []
-    for tire in tire_order(sobol_metrics["tire"]):
-        cases = sobol_metrics[sobol_metrics["tire"] == tire]
-        for speed, case in cases.groupby("speed_kmh"):
-            for metric in metrics:
-                values = case[metric].dropna().to_numpy(float)
-                mode, fraction = _modal(values) if len(values) else (math.nan, 1.0)
-                degenerate = fraction >= DEGENERATE_MODAL_FRACTION
-                # "100.0 %" only when every run is at that value
-                share = "every run" if fraction == 1 else f"{min(100 * fraction, 99.9):.1f} % of runs"
-                value = f"{format_metric(metric, mode)} {UNITS[metric]}"
-                rows.append(
-                    {
-                        "tire": tire,
-                        "speed_kmh": float(speed),
-                        "metric": metric,
-                        "modal_value": mode,
-                        "modal_fraction": fraction,
-                        "degenerate": degenerate,
-                        "reason": f"{value} in {share}" if degenerate else "",
-                    }
-                )
-    columns = ["tire", "speed_kmh", "metric", "modal_value", "modal_fraction", "degenerate", "reason"]
-    return pd.DataFrame(rows, columns=columns)
-
-
-def flagged_cases(degenerate: pd.DataFrame | None) -> dict:
-    """Reason by (tire, metric, speed_kmh) of the degenerate cases."""
-    if degenerate is None:
-        return {}
-    rows = degenerate[degenerate["degenerate"]]
-    return {(r.tire, r.metric, r.speed_kmh): r.reason for r in rows.itertuples()}
 
 
 def _reasons(frame: pd.DataFrame, flagged: dict) -> np.ndarray:
@@ -519,8 +406,6 @@ def write_summary(
 
 def _screening(morris_path, exceedance_path, exceedance_indices_path) -> dict:
     """The summary's screening section: Morris rankings and exceedance lines (empty when off)."""
-    from qvm.sensitivity.exceedance import exceedance_rows
-    from qvm.sensitivity.morris import morris_rankings
 
     morris = morris_rankings(read_table(morris_path)) if morris_path is not None else []
     exceedance = []

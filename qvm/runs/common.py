@@ -11,6 +11,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from qvm.store import atomic_path
+
 __all__ = [
     "MANIFEST_FORMAT",
     "READABLE_FORMATS",
@@ -100,7 +102,6 @@ def finite_or_none(value):
 
 def write_json(data: dict, path: Path) -> None:
     """Write a manifest atomically (:func:`qvm.store.atomic_path`), refusing NaN."""
-    from qvm.store import atomic_path
 
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False, default=str) + "\n")

@@ -13,8 +13,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from qvm.measures.columns import ALL_METRIC_UNITS
 from qvm.runs.common import file_sha256, format_table
 from qvm.runs.registry import effective_status, resolve_run
+from qvm.sensitivity.degenerate import degenerate_metrics
+from qvm.vehicle.parameters import PARAMETER_NAMES
 
 __all__ = ["flat_differences", "Comparison", "compare_runs", "format_comparison", "comparison_figure"]
 
@@ -80,7 +83,7 @@ class Comparison:
     indices: pd.DataFrame
     degenerate: dict = field(default_factory=dict)
     """Reason by (tire, metric, speed_kmh) of the cases whose metric is degenerate in A or B
-    (:func:`qvm.report.summary.degenerate_metrics`), e.g. ``"A: 0 N in 98.8 % of runs"``."""
+    (:func:`qvm.sensitivity.degenerate.degenerate_metrics`), e.g. ``"A: 0 N in 98.8 % of runs"``."""
 
 
 def _metric_frame(m: dict) -> pd.DataFrame:
@@ -105,8 +108,6 @@ def _index_frame(m: dict) -> pd.DataFrame:
 def _sort_key():
     """Sort key of the tables: tyre models (the paper's linear one first), metrics and parameters in
     their defined order; speeds by value."""
-    from qvm.measures.columns import ALL_METRIC_UNITS
-    from qvm.vehicle.parameters import PARAMETER_NAMES
 
     rank = {name: i for i, name in enumerate(["linear", "liftoff", *ALL_METRIC_UNITS, *PARAMETER_NAMES])}
     return lambda column: (
@@ -115,7 +116,6 @@ def _sort_key():
 
 
 def _metric_table(a: dict, b: dict) -> pd.DataFrame:
-    from qvm.measures.columns import ALL_METRIC_UNITS
 
     merged = _metric_frame(a).merge(
         _metric_frame(b), on=["speed_kmh", "tire", "metric"], how="outer", suffixes=("_a", "_b"), sort=False
@@ -158,7 +158,6 @@ def _output_states(a: dict, b: dict) -> dict:
 def _degenerate_cases(m: dict, results_dir) -> dict:
     """Reason by (tire, metric, speed_kmh) of the run's degenerate cases, from its Sobol metrics;
     empty when the file is gone or no longer the one the run wrote (its sha256 differs)."""
-    from qvm.report.summary import degenerate_metrics
 
     path = Path(results_dir) / str(m.get("study")) / SOBOL_METRICS
     recorded = (m.get("outputs") or {}).get(SOBOL_METRICS, {}).get("sha256")
@@ -342,7 +341,7 @@ def format_comparison(comparison: Comparison) -> str:
 
 def comparison_figure(comparison: Comparison, path, *, dpi=120) -> Path:
     """The two runs' ST indices per metric and speed, side by side (one PNG)."""
-    from qvm.plots import st_comparison_figure
+    from qvm.plots import st_comparison_figure  # matplotlib: only when a comparison figure is drawn
 
     labels = []
     for m in (comparison.a, comparison.b):

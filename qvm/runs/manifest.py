@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from qvm.measures.columns import ALL_METRIC_UNITS
 from qvm.runs import provenance
 from qvm.runs.common import (
     HISTORY_DIR,
@@ -35,6 +36,7 @@ from qvm.runs.common import (
     utc_now,
     write_json,
 )
+from qvm.store import read_table
 
 __all__ = ["new_run_id", "start_run", "finish_run", "stable_view", "read_manifest"]
 
@@ -245,8 +247,6 @@ def _tires(frame: pd.DataFrame) -> pd.Series:
 
 def _headline(study_dir: Path) -> dict | None:
     """Headline metrics of the reference vehicle per tyre model and speed [km/h], and the worst of each."""
-    from qvm.measures.columns import ALL_METRIC_UNITS
-    from qvm.store import read_table
 
     metrics_path = study_dir / "metrics.parquet"
     if not metrics_path.is_file():
@@ -281,7 +281,6 @@ def _headline(study_dir: Path) -> dict | None:
 
 def _indices(study_dir: Path) -> tuple[list | None, list | None]:
     """Every S1/ST index of the study, and per speed, tyre model and metric the ranking by ST."""
-    from qvm.store import read_table
 
     indices_path = study_dir / "sobol" / "indices.parquet"
     if not indices_path.is_file():

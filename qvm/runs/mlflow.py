@@ -42,6 +42,7 @@ from pathlib import Path
 from qvm import schemas
 from qvm.runs.common import HISTORY_DIR, MANIFEST_NAME, RunError, file_sha256, parse_iso
 from qvm.runs.registry import effective_status, resolve_run
+from qvm.study.layout import speed_label
 
 __all__ = [
     "CONFIG_KEY",
@@ -81,7 +82,7 @@ _REFUSED_IN_NAMES = re.compile(r"[^\w./ -]")
 
 
 def _mlflow_client(uri: str):
-    from mlflow.tracking import MlflowClient
+    from mlflow.tracking import MlflowClient  # mlflow: an optional extra, imported only when tracking
 
     return MlflowClient(tracking_uri=uri)
 
@@ -162,7 +163,6 @@ def params(manifest: dict) -> dict[str, str]:
 
 def metrics(manifest: dict) -> dict[str, float]:
     """The run's metrics: headline metrics per speed and tyre model, every Sobol index, wall time."""
-    from qvm.study.layout import speed_label
 
     def case(row):
         return f"v{speed_label(row['speed_kmh'])}.{row['tire']}"
@@ -291,8 +291,12 @@ def log_run(manifest: dict, uri: str) -> tuple[str, list[str]]:
     Exception
         Whatever MLflow raises for a store it cannot reach or write.
     """
-    from mlflow.entities import Metric, Param, RunTag
-    from mlflow.utils import validation as limits
+    from mlflow.entities import (  # mlflow: an optional extra, imported only when tracking
+        Metric,
+        Param,
+        RunTag,
+    )
+    from mlflow.utils import validation as limits  # mlflow: an optional extra, imported only when tracking
 
     status = MLFLOW_STATUS.get(effective_status(manifest))
     if status is None:

@@ -19,6 +19,8 @@ from pathlib import Path
 import yaml
 
 from qvm.runs.common import file_sha256
+from qvm.sensitivity.sobol import n_sobol_samples, sobol_design, sobol_indices
+from qvm.vehicle.parameters import PARAMETER_NAMES, load_vehicle
 
 __all__ = [
     "PACKAGES",
@@ -158,8 +160,6 @@ def sampling(config: dict) -> dict:
     analyzer calls none, and its ``estimators`` are the SALib estimators it computes.
     ``samples_per_speed`` and ``chunks_per_speed`` follow from ``n_base`` and ``chunk_size``.
     """
-    from qvm.sensitivity.sobol import n_sobol_samples, sobol_design, sobol_indices
-    from qvm.vehicle.parameters import PARAMETER_NAMES, load_vehicle
 
     salib = _version("SALib")
     sobol = config.get("sobol", {})

@@ -8,8 +8,10 @@ from pathlib import Path
 
 import pandas as pd
 
+from qvm.measures.columns import ALL_METRIC_UNITS
 from qvm.runs.common import HISTORY_DIR, MANIFEST_NAME, REGISTRY_NAME, RunError, format_table, parse_iso
 from qvm.runs.manifest import read_manifest
+from qvm.store import write_table
 
 __all__ = [
     "find_manifests",
@@ -166,7 +168,6 @@ def build_registry(results_dir="results") -> pd.DataFrame:
 
 def _registry_units(columns) -> dict:
     """Unit of every registry column: metric columns (and their per-tyre copies) carry the metric's."""
-    from qvm.measures.columns import ALL_METRIC_UNITS
 
     units = {}
     for column in columns:
@@ -182,7 +183,6 @@ def _registry_units(columns) -> dict:
 
 def write_registry(results_dir="results", registry: pd.DataFrame | None = None) -> Path:
     """Write the registry to ``results_dir/runs.parquet`` (units in the field metadata)."""
-    from qvm.store import write_table
 
     registry = build_registry(results_dir) if registry is None else registry
     units = _registry_units(registry.columns)
@@ -197,7 +197,6 @@ def write_registry(results_dir="results", registry: pd.DataFrame | None = None) 
 
 def format_registry(registry: pd.DataFrame) -> str:
     """The registry as a text table (what ``qvm runs`` prints)."""
-    from qvm.measures.columns import ALL_METRIC_UNITS
 
     if registry.empty:
         return "no runs found"

@@ -21,8 +21,8 @@ import json
 import numpy as np
 import pandas as pd
 
-from qvm.measures.columns import ALL_METRIC_UNITS
-from qvm.sensitivity.sobol import design_runs, sobol_indices, sobol_problem
+from qvm.measures.columns import ALL_METRIC_UNITS, tire_order
+from qvm.sensitivity.sobol import design_case, design_runs, sobol_indices, sobol_problem
 from qvm.store import read_table, write_table
 from qvm.vehicle.parameters import load_vehicle
 
@@ -101,7 +101,6 @@ def analyze_exceedance(
     the A and B runs, see the module docstring). ``threshold`` is in its metric's unit, which
     the schema metadata ``metric_units`` gives.
     """
-    from qvm.stages.paper import _case
 
     problem = sobol_problem(load_vehicle(vehicle_path))
     n_expected = design_runs(problem, sobol["n_base"], sobol["second_order"])
@@ -116,7 +115,7 @@ def analyze_exceedance(
     )
     indices, probabilities = [], []
     for tire, speed in itertools.product(tires, np.atleast_1d(speeds_kmh).astype(float)):
-        case = _case(frames, tire, speed, n_expected, metrics_path)
+        case = design_case(frames, tire, speed, n_expected, metrics_path)
         for entry in sobol["exceedance"]:
             metric, threshold = entry["metric"], float(entry["threshold"])
             y = case[metric].to_numpy()
@@ -154,7 +153,6 @@ def exceedance_rows(indices: pd.DataFrame, probabilities: pd.DataFrame) -> list[
         ``top``: the row of the parameter with the largest ST (``parameter``, ``ST``,
         ``ST_conf``), or None when the indicator is constant (``note`` says why).
     """
-    from qvm.report.summary import tire_order
 
     rows = []
     for tire in tire_order(probabilities["tire"]):

@@ -2,7 +2,7 @@
 
 Both compare whole output distributions (delta the densities, PAWN the cumulative distributions)
 rather than variances, so they stay meaningful where a metric is degenerate (one value in most
-runs, :func:`qvm.report.summary.degenerate_metrics`) and its variance-based indices are noise. Both need
+runs, :func:`qvm.sensitivity.degenerate.degenerate_metrics`) and its variance-based indices are noise. Both need
 only a sample of inputs X and outputs Y, so they run on the Sobol design as it is.
 
 SALib's estimators are called as they are (``SALib.analyze.delta.analyze``: the bias-reduced

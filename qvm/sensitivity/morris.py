@@ -22,10 +22,10 @@ import json
 import numpy as np
 import pandas as pd
 
-from qvm.measures.columns import ALL_METRIC_UNITS
+from qvm.measures.columns import ALL_METRIC_UNITS, tire_order
 from qvm.road import CosineBumps, driven_past_end, road_from_config
 from qvm.sensitivity.sobol import problem_from_spec
-from qvm.store import read_table, write_table
+from qvm.store import write_table
 from qvm.vehicle.parameters import PARAMETER_NAMES, load_vehicle
 
 __all__ = [
@@ -36,7 +36,6 @@ __all__ = [
     "morris_indices",
     "run_morris",
     "morris_rankings",
-    "draw_morris_figures",
 ]
 
 MORRIS_COLUMNS = ["mu", "mu_star", "mu_star_conf", "sigma"]
@@ -204,7 +203,6 @@ def morris_rankings(table: pd.DataFrame) -> list[dict]:
         ``parameter``, ``mu_star``, ``mu_star_conf``, ``sigma`` [the metric's unit]; ``order`` is
         empty when every mu* is 0 (the metric does not change over the design).
     """
-    from qvm.report.summary import tire_order
 
     rankings = []
     for metric in dict.fromkeys(table["metric"]):
@@ -217,11 +215,3 @@ def morris_rankings(table: pd.DataFrame) -> list[dict]:
                 cases.append({"tire": tire, "speed_kmh": float(speed), "order": order})
         rankings.append({"metric": metric, "unit": ALL_METRIC_UNITS[metric], "cases": cases})
     return rankings
-
-
-def draw_morris_figures(morris_path, tire, out_path, *, title="Morris screening", dpi=120):
-    """mu* against sigma per metric for one tyre model (:func:`qvm.plots.morris.morris_figure`)."""
-    from qvm.plots.morris import morris_figure
-
-    table = read_table(morris_path, filters=[("tire", "==", tire)])
-    morris_figure(table, out_path, title=f"{title}, {tire} tyre", dpi=dpi)

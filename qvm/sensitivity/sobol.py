@@ -24,6 +24,8 @@ from qvm.vehicle.parameters import PARAMETER_NAMES, VehicleSpec
 
 __all__ = [
     "LEVELS",
+    "ab_rows",
+    "design_case",
     "oat_design",
     "problem_from_spec",
     "sobol_problem",
@@ -441,3 +443,25 @@ def _resampled_ratios(var, numerators, D, pairs):
     if pairs:
         s2 = s2 - np.stack([s1[:, j] + s1[:, k] for j, k in pairs], axis=1)
     return s1, st, s2
+
+
+def ab_rows(n_samples: int, n_base: int) -> np.ndarray:
+    """Mask of the A and B rows (first and last of each base sample's block) of a Saltelli design."""
+    step, rest = divmod(n_samples, n_base)
+    if rest or step < 3:
+        raise ValueError(f"{n_samples} runs are not a Saltelli design of N = {n_base} base samples")
+    return np.isin(np.arange(n_samples) % step, (0, step - 1))
+
+
+def design_case(frames: pd.DataFrame, tire: str, speed_kmh: float, n_expected: int, path) -> pd.DataFrame:
+    """The metrics of one tyre model at one speed of a gathered Sobol table, checked to hold every sample once.
+
+    ``frames`` has ``tire``, ``speed_kmh`` [km/h] and ``sample``; ``path`` names the table in the message.
+    """
+    frame = frames[(frames["tire"] == tire) & (frames["speed_kmh"] == speed_kmh)].sort_values("sample")
+    if not np.array_equal(frame["sample"].to_numpy(), np.arange(n_expected)):
+        raise ValueError(
+            f"{path}: {tire} tyre at {speed_kmh:g} km/h has {len(frame)} samples; "
+            f"expected 0..{n_expected - 1}"
+        )
+    return frame

@@ -72,7 +72,7 @@ class SimulationResult:
 
     def to_frame(self, run: int | None = None):
         """Time series as a long DataFrame (columns of docs/design.md, section 2, plus ``run``)."""
-        import pandas as pd
+        import pandas as pd  # pandas: a solver job that writes no table need not import it
 
         ch = self.channels()
         runs = range(self.n_runs) if run is None else [run]
@@ -86,7 +86,7 @@ class SimulationResult:
 
     def metrics_frame(self):
         """Parameters and metrics, one row a run."""
-        import pandas as pd
+        import pandas as pd  # pandas: a solver job that writes no table need not import it
 
         frame = pd.DataFrame(self.params, columns=list(PARAMETER_NAMES))
         for name, values in self.metrics.items():

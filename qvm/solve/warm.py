@@ -14,14 +14,15 @@ import time
 
 import numpy as np
 
+from qvm.road import CosineBumps, SineInTime
+from qvm.solve.ivp import simulate
+from qvm.vehicle.parameters import LAJQI2012
+
 __all__ = ["warm"]
 
 
 def warm() -> float:
     """Run each kernel of the paper's study once on a few steps; returns the seconds taken."""
-    from qvm.road import CosineBumps, SineInTime
-    from qvm.solve.ivp import simulate
-    from qvm.vehicle.parameters import LAJQI2012
 
     start = time.perf_counter()
     flat = CosineBumps.from_config({"length": 5.0, "bumps": []})

@@ -5,8 +5,11 @@ matplotlib is imported by the jobs that draw only, inside each function.
 
 from __future__ import annotations
 
-from qvm.report.summary import PAPER_TYRE, degenerate_metrics, flagged_cases
+from qvm import plots
+from qvm.measures.columns import PAPER_TYRE
+from qvm.sensitivity.degenerate import degenerate_metrics, flagged_cases
 from qvm.store import read_table
+from qvm.vehicle.model import static_tire_load
 from qvm.vehicle.parameters import load_vehicle
 
 __all__ = [
@@ -15,13 +18,13 @@ __all__ = [
     "draw_oat_figures",
     "draw_sobol_figures",
     "draw_time_index_figure",
+    "draw_morris_figures",
 ]
 
 
 def draw_verification_figures(series_path, fig05, fig06, dpi=120, amplitude=0.1, omega=2.0):
     """Figs 5-6: displacements and velocities of the verification stage, on the sine input
     z_r = ``amplitude`` [m] sin(``omega`` [rad/s] t)."""
-    from qvm import plots
 
     series = read_table(series_path)
     title = (
@@ -37,8 +40,6 @@ def draw_speed_figures(vehicle_path, series_paths: dict, out: dict, dpi=120, roa
     ``series_paths`` by speed; ``out`` by figure key (fig08 ... fig11, tire_models); ``road`` the
     road in words for Fig. 8's title (:func:`qvm.road.road_label`), None for the paper's bumps.
     """
-    from qvm import plots
-    from qvm.vehicle.model import static_tire_load
 
     spec = load_vehicle(vehicle_path)
     tables = {float(speed): read_table(path) for speed, path in series_paths.items()}
@@ -68,7 +69,6 @@ def draw_speed_figures(vehicle_path, series_paths: dict, out: dict, dpi=120, roa
 
 def draw_oat_figures(series_path, speed_kmh, out: dict, dpi=120):
     """Figs 12-14: the one-at-a-time runs of Table 3."""
-    from qvm import plots
 
     series = read_table(series_path)
     suffix = f"one parameter at a time over Table 3, {speed_kmh:g} km/h {PAPER_TYRE}"
@@ -89,7 +89,6 @@ def draw_sobol_figures(
 ):
     """S1/ST bars, S2 heat maps and convergence of one tyre model; with ``sobol_metrics_path``,
     the degenerate cases (:func:`degenerate_metrics`) are left out and marked."""
-    from qvm import plots
 
     def rows(path):
         return read_table(path, filters=[("tire", "==", tire)])
@@ -109,9 +108,17 @@ def draw_sobol_figures(
 def draw_time_index_figure(time_path, variance_path, road: dict, tire, out, dpi=120, title="Sobol indices"):
     """S1(t) stacked under V(t) for every channel and speed of one tyre model, the bumps of the
     study's ``road`` config marked (:func:`qvm.plots.time_indices.time_indices_figure`)."""
-    from qvm.plots.time_indices import time_indices_figure
+    from qvm.plots.time_indices import time_indices_figure  # matplotlib: only the job that draws this figure
 
     rows = [("tire", "==", tire)]
     bumps = [(b["start"], b["start"] + b["length"]) for b in road.get("bumps", ())]  # none on a random road
     indices, variance = read_table(time_path, filters=rows), read_table(variance_path, filters=rows)
     time_indices_figure(indices, variance, bumps, out, title=f"{title}, {tire} tyre", dpi=dpi)
+
+
+def draw_morris_figures(morris_path, tire, out_path, *, title="Morris screening", dpi=120):
+    """mu* against sigma per metric for one tyre model (:func:`qvm.plots.morris.morris_figure`)."""
+    from qvm.plots.morris import morris_figure  # matplotlib: only the job that draws this figure
+
+    table = read_table(morris_path, filters=[("tire", "==", tire)])
+    morris_figure(table, out_path, title=f"{title}, {tire} tyre", dpi=dpi)

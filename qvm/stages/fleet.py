@@ -21,8 +21,9 @@ import pandas as pd
 import yaml
 
 from qvm import schemas
-from qvm.measures.columns import ALL_METRIC_UNITS
-from qvm.report.summary import degenerate_metrics, flagged_cases, format_metric, render_template, tire_order
+from qvm.measures.columns import ALL_METRIC_UNITS, format_metric, tire_order
+from qvm.report.summary import render_template
+from qvm.sensitivity.degenerate import degenerate_metrics, flagged_cases
 from qvm.store import read_table
 from qvm.study.config import ConfigError
 from qvm.vehicle.parameters import VehicleFileError, load_vehicle, read_yaml
@@ -188,7 +189,7 @@ def fleet_indices(indices: Mapping[str, pd.DataFrame], sobol_metrics: Mapping[st
     -------
     (DataFrame, dict)
         The indices with a ``vehicle`` column; reason by (tire, metric, speed_kmh) of each case
-        degenerate (:func:`qvm.report.summary.degenerate_metrics`) for at least one vehicle, naming it.
+        degenerate (:func:`qvm.sensitivity.degenerate.degenerate_metrics`) for at least one vehicle, naming it.
     """
     frames = [frame.assign(vehicle=name) for name, frame in indices.items()]
     flagged: dict = {}

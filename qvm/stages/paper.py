@@ -20,6 +20,7 @@ from qvm.measures.columns import METRIC_NAMES
 from qvm.road import SineInTime, road_from_config
 from qvm.runs.progress import Progress
 from qvm.sensitivity.sobol import (
+    design_case,
     design_runs,
     oat_design,
     sobol_design,
@@ -313,17 +314,6 @@ CONVERGENCE_RESAMPLES = 100  # bootstrap resamples of those diagnostic estimates
 MIN_CONVERGENCE_N = 8
 
 
-def _case(frames: pd.DataFrame, tire: str, speed_kmh: float, n_expected: int, path) -> pd.DataFrame:
-    """The metrics of one tyre model at one speed, checked to hold every sample once."""
-    frame = frames[(frames["tire"] == tire) & (frames["speed_kmh"] == speed_kmh)].sort_values("sample")
-    if not np.array_equal(frame["sample"].to_numpy(), np.arange(n_expected)):
-        raise ValueError(
-            f"{path}: {tire} tyre at {speed_kmh:g} km/h has {len(frame)} samples; "
-            f"expected 0..{n_expected - 1}"
-        )
-    return frame
-
-
 def _prefix_estimates(problem: dict, y, sobol: dict, block: int) -> list[pd.DataFrame]:
     """S1 and ST from the first N/8, N/4 and N/2 base samples (each at least MIN_CONVERGENCE_N)."""
     estimates = []
@@ -362,7 +352,7 @@ def analyze_sobol(
     for tire, speed_kmh in itertools.product(
         [tires] if isinstance(tires, str) else tires, np.atleast_1d(speeds_kmh).astype(float)
     ):
-        frame = _case(frames, tire, speed_kmh, n_expected, metrics_path)
+        frame = design_case(frames, tire, speed_kmh, n_expected, metrics_path)
         ids = {"speed_kmh": speed_kmh, "tire": tire}
         for metric in sobol["metrics"]:
             y = frame[metric].to_numpy()

@@ -38,6 +38,7 @@ import pandas as pd
 
 from qvm.measures.comfort import comfort_label
 from qvm.measures.spectral import STATIONARY_METRICS, rms_sampling_error, stationary_rms
+from qvm.runs.progress import Progress
 from qvm.sensitivity.sobol import n_sobol_samples, oat_design, sobol_design, sobol_indices, sobol_problem
 from qvm.store import read_table, write_table
 from qvm.study.ride import (
@@ -220,7 +221,6 @@ def run_ride_sobol_chunk(
     (:func:`ride_settle`), metrics only, :data:`CHUNK_BATCH_RUNS` runs per solver call. Writes
     ``sample, road, speed_kmh, tire`` and :data:`TIME_DOMAIN_METRICS`.
     """
-    from qvm.runs.progress import Progress
     from qvm.solve import simulate  # numba: imported by the jobs that simulate only
 
     spec = load_vehicle(vehicle_path)

@@ -26,8 +26,11 @@ from pathlib import Path
 
 import pandas as pd
 
-from qvm.report.summary import degenerate_metrics, flagged_cases, render_template, tire_order
+from qvm import schemas
+from qvm.measures.columns import tire_order
+from qvm.report.summary import render_template
 from qvm.road import road_description
+from qvm.sensitivity.degenerate import degenerate_metrics, flagged_cases
 from qvm.stages.fleet import headline_tables, largest_changes
 from qvm.store import read_table, write_table
 from qvm.study.config import ConfigError, check_roads_layers, check_study, validate_schema
@@ -90,7 +93,6 @@ def road_members(config: Mapping, sources) -> list[RoadMember]:
     sources : qvm.study.sources.ConfigSources
         Its layers, to name the one a value came from.
     """
-    from qvm import schemas
 
     checked = copy.deepcopy(dict(config))
     check_roads_layers(checked, sources)

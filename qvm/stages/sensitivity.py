@@ -35,11 +35,12 @@ import numpy as np
 import pandas as pd
 import pyarrow.dataset as ds
 
-from qvm.measures.columns import ALL_METRIC_UNITS, CHANNEL_UNITS
+from qvm.measures.columns import ALL_METRIC_UNITS, CHANNEL_UNITS, tire_order
 from qvm.sensitivity.moment_free import MOMENT_FREE_UNITS, moment_free_indices
 from qvm.sensitivity.series import SeriesIndices
-from qvm.sensitivity.sobol import design_runs, factor_names, problem_from_spec, sobol_problem
+from qvm.sensitivity.sobol import ab_rows, design_runs, factor_names, problem_from_spec, sobol_problem
 from qvm.store import read_table, write_table
+from qvm.study.layout import speed_label
 from qvm.vehicle.distributions import output_distribution, quantile_columns
 from qvm.vehicle.parameters import PARAMETER_NAMES, load_vehicle
 
@@ -48,7 +49,6 @@ __all__ = [
     "SERIES_BLOCK_BYTES",
     "analyze_sobol_series",
     "analyze_moment_free",
-    "ab_rows",
     "read_series_block",
     "write_output_distributions",
 ]
@@ -229,7 +229,6 @@ def analyze_sobol_series(
     (``speed_kmh, tire, t`` and ``<channel>_var``, V(t) in the channel's unit squared, the weight
     of the aggregate). With the vehicle file's groups, ``parameter`` is a group.
     """
-    from qvm.study.layout import speed_label
 
     problem = sobol_problem(load_vehicle(vehicle_path))
     n_samples = design_runs(problem, sobol["n_base"], sobol["second_order"])
@@ -317,14 +316,6 @@ def analyze_moment_free(vehicle_path, samples_path, metrics_path, sobol: dict, s
     )
 
 
-def ab_rows(n_samples: int, n_base: int) -> np.ndarray:
-    """Mask of the A and B rows (first and last of each base sample's block) of a Saltelli design."""
-    step, rest = divmod(n_samples, n_base)
-    if rest or step < 3:
-        raise ValueError(f"{n_samples} runs are not a Saltelli design of N = {n_base} base samples")
-    return np.isin(np.arange(n_samples) % step, (0, step - 1))
-
-
 DISTRIBUTION_COLUMNS = ["n", "mean", "std", *quantile_columns()]
 EXCEEDANCE_COLUMNS = ["threshold", "P", "P_lower", "P_upper"]
 
@@ -347,7 +338,6 @@ def output_distribution_rows(sobol_metrics: pd.DataFrame, sobol: dict) -> pd.Dat
         row per case, metric and threshold (one row with NaN threshold and P for a metric without
         one), linear tyre first, speeds ascending.
     """
-    from qvm.report.summary import tire_order
 
     thresholds = {}
     for entry in sobol.get("exceedance") or []:

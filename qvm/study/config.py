@@ -15,14 +15,19 @@ merged from several, the one that set the key (``where`` is then a
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from qvm import schemas
+from qvm.measures.columns import RIDE_METRIC_NAMES
+from qvm.measures.comfort import MTVV_WINDOW, wk_sos
+from qvm.measures.spectral import settling_time
 from qvm.road import (
     KMH,
     ROAD_KEYS,
@@ -34,7 +39,10 @@ from qvm.road import (
     road_type,
 )
 from qvm.road.config import file_sha256 as _file_sha256
+from qvm.study.errors import ConfigError, _at
+from qvm.study.ride import check_ride
 from qvm.study.sources import ConfigSources
+from qvm.vehicle.model import check_time_step
 from qvm.vehicle.parameters import VehicleFileError, load_vehicle, read_yaml
 
 __all__ = [
@@ -62,15 +70,6 @@ MIN_STEPS_PER_FEATURE = 10
 # Keys of a vehicle file (qvm/schemas/vehicle.schema.yaml) that no study config has: a file with
 # `parameters` and one of these, and no `study`, was meant as the config's `vehicle`.
 VEHICLE_FILE_KEYS = ("name", "ranges")
-
-
-class ConfigError(ValueError):
-    """A study configuration breaks a rule; the message names the file and the key."""
-
-
-def _at(where, *keys) -> str:
-    """Where the value of ``keys`` came from: a file name, or the source of each key in ``where``."""
-    return where.label(*keys) if hasattr(where, "label") else str(where)
 
 
 def validate_schema(config: dict, where="config") -> dict:
@@ -414,8 +413,6 @@ def check_study(config: dict, where="config", vehicle=None, road_files=None) -> 
     _modes_resolved(spec, dt, where)
     _ride_metrics(config, spec, where)
     if config["ride"]["classes"]:
-        from qvm.stages.ride import check_ride  # the ride stage's rules; that module imports this one
-
         check_ride(config, where, vehicle)
 
 
@@ -497,8 +494,6 @@ def _inherited_only(raw, own, key, where) -> None:
 def _ride_metrics(config, spec, where):
     """Resolve ``simulation.settle``: a number when ``sobol.metrics`` names a ride metric, whose
     runs then compute the solver's ride metrics; refused without one."""
-    from qvm.measures.columns import RIDE_METRIC_NAMES
-    from qvm.measures.comfort import MTVV_WINDOW, wk_sos
 
     simulation = config["simulation"]
     ride = [m for m in config["sobol"]["metrics"] if m in RIDE_METRIC_NAMES]
@@ -520,8 +515,6 @@ def _ride_metrics(config, spec, where):
             f"metrics {ride} (sobol.metrics): {exc}"
         ) from None
     if settle is None:
-        from qvm.measures.spectral import settling_time
-
         # the reference vehicle's, as the ride stage's (qvm.study.ride.ride_settle); the softest
         # corners of the ranges settle slower (22 s for the paper's Table 3 against 3.9 s)
         settle = float(settling_time(spec.parameters)[0])
@@ -538,11 +531,6 @@ def _ride_metrics(config, spec, where):
 def _modes_resolved(spec, dt, where):
     """dt must sample the fastest mode of every parameter set the study will run: the
     reference and, for OAT and Sobol, every corner of the ranges (the stiffest is a corner)."""
-    import itertools
-
-    import numpy as np
-
-    from qvm.vehicle.model import check_time_step
 
     sets = [spec.parameters.as_array()]
     if spec.ranges:

@@ -27,7 +27,8 @@ from qvm.kernels.layout import LANES  # the kernel's lane count, without numba
 from qvm.measures.columns import CHANNEL_UNITS, METRIC_NAMES
 from qvm.sensitivity.sobol import LEVELS, n_sobol_samples
 from qvm.study.config import decimation
-from qvm.vehicle.parameters import PARAMETER_NAMES
+from qvm.study.ride import _chunk_runs, ride_sobol_chunk_peak_mb, ride_stored_values, sobol_time_domain
+from qvm.vehicle.parameters import PARAMETER_NAMES, load_vehicle
 
 __all__ = [
     "SERIES_BATCH_BYTES",
@@ -40,6 +41,7 @@ __all__ = [
     "design_factors",
     "disk_check",
     "stored_channels",
+    "ride_sobol_chunk_resources",
     "stored_points",
     "series_batch_runs",
     "sobol_chunk_peak_mb",
@@ -99,7 +101,6 @@ INDEX_COLUMNS = 4  # S1, S1_conf, ST, ST_conf per time, channel and parameter
 
 def design_factors(config: dict) -> int:
     """Factors of a study's Sobol design: the vehicle file's groups, or its five parameters."""
-    from qvm.vehicle.parameters import load_vehicle
 
     return load_vehicle(config["vehicle"]).n_factors
 
@@ -235,7 +236,6 @@ def _ride_values(config: dict) -> int:
     """float64 values of the ride stage's tables (:func:`qvm.study.ride.ride_stored_values`)."""
     if not config["ride"].get("classes"):
         return 0
-    from qvm.stages.ride import ride_stored_values  # only for a study with a ride stage
 
     return ride_stored_values(config)
 
@@ -259,8 +259,6 @@ def _largest_job_mb(config: dict) -> float:
     ride Sobol chunk. [MB]"""
     peak = max(sobol_chunk_peak_mb(config), sobol_indices_peak_mb(config))
     if config["ride"].get("classes"):
-        from qvm.study.ride import ride_sobol_chunk_peak_mb
-
         peak = max(peak, ride_sobol_chunk_peak_mb(config))
     return peak
 
@@ -344,3 +342,13 @@ def disk_check(config: dict, folder) -> tuple[str, str | None]:
         f"The size is set by {', '.join(SIZE_KEYS)}: store the Sobol series at a lower rate or not at "
         "all (--config 'sobol={timeseries_rate_hz: 0}'), or lower sobol.n_base, or free space."
     )
+
+
+def ride_sobol_chunk_resources(config: dict, attempt: int = 1) -> dict:
+    """``mem_mb`` [MB] and ``runtime`` [min] one time-domain ride Sobol job asks for.
+
+    The rules of :func:`job_request`, as for the bump study's chunk jobs.
+    """
+    ride = config["ride"]
+    steps = round(sobol_time_domain(ride)["duration"] / config["simulation"]["dt"])
+    return job_request(ride_sobol_chunk_peak_mb(config), _chunk_runs(ride) * steps, attempt)

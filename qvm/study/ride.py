@@ -14,8 +14,8 @@ from qvm.measures.comfort import MTVV_WINDOW, WK_PARAMETERS
 from qvm.measures.spectral import STATIONARY_METRICS, settling_time
 from qvm.road import ISO8608Road, ISO8608Spectrum, RoadError
 from qvm.sensitivity.sobol import n_sobol_samples
-from qvm.study.config import ConfigError
-from qvm.study.config import _at as _source  # the layer a key came from, as check_study names it
+from qvm.study.errors import ConfigError
+from qvm.study.errors import _at as _source  # the layer a key came from, as check_study names it
 from qvm.vehicle.parameters import PARAMETER_NAMES, VehicleFileError, load_vehicle
 
 __all__ = [
@@ -28,7 +28,6 @@ __all__ = [
     "sobol_time_domain",
     "ride_sobol_chunk_count",
     "ride_sobol_chunk_peak_mb",
-    "ride_sobol_chunk_resources",
     "ride_stored_values",
     "ride_spectrum",
     "ride_road",
@@ -201,18 +200,6 @@ def ride_sobol_chunk_peak_mb(config: dict) -> float:
     if not ride_sobol_chunk_count(ride):
         return 0.0
     return RIDE_CHUNK_BASE_MB + RIDE_CHUNK_MB_PER_RUN * _chunk_runs(ride)
-
-
-def ride_sobol_chunk_resources(config: dict, attempt: int = 1) -> dict:
-    """``mem_mb`` [MB] and ``runtime`` [min] one time-domain ride Sobol job asks for.
-
-    The rules of :func:`qvm.study.resources.job_request`, as for the bump study's chunk jobs.
-    """
-    from qvm.study.resources import job_request  # resources imports this module for its cost model
-
-    ride = config["ride"]
-    steps = round(sobol_time_domain(ride)["duration"] / config["simulation"]["dt"])
-    return job_request(ride_sobol_chunk_peak_mb(config), _chunk_runs(ride) * steps, attempt)
 
 
 def ride_stored_values(config: dict) -> int:

@@ -132,7 +132,7 @@ class Distribution:
         if self.dist == "uniform":
             return u * (v["upper"] - v["lower"]) + v["lower"]
         if self.dist == "lognorm":
-            from scipy import stats
+            from scipy import stats  # scipy.stats: 1 s to import, only for these distributions
 
             return np.exp(stats.norm.ppf(u, loc=math.log(v["median"]), scale=v["std_ln"]))
         return self.frozen().ppf(u)

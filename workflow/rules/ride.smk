@@ -144,10 +144,10 @@ rule ride_sobol_chunk:
     threads: 1
     resources:
         # the bump study's memory and run time model (qvm.study.resources) for a metrics-only job
-        mem_mb=lambda w, attempt: qvm.study.ride.ride_sobol_chunk_resources(
+        mem_mb=lambda w, attempt: qvm.study.resources.ride_sobol_chunk_resources(
             config, attempt
         )["mem_mb"],
-        runtime=lambda w, attempt: qvm.study.ride.ride_sobol_chunk_resources(
+        runtime=lambda w, attempt: qvm.study.resources.ride_sobol_chunk_resources(
             config, attempt
         )["runtime"],
         cpus_per_task=lambda wildcards, threads: threads,

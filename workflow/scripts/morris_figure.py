@@ -1,9 +1,9 @@
-# mu* against sigma per metric for one tyre model: qvm.sensitivity.morris.draw_morris_figures.
+# mu* against sigma per metric for one tyre model: qvm.stages.figures.draw_morris_figures.
 import sys
 
 sys.stderr = open(snakemake.log[0], "w", buffering=1)  # noqa: F821 (snakemake is injected)
 
-from qvm.sensitivity.morris import draw_morris_figures  # noqa: E402
+from qvm.stages.figures import draw_morris_figures  # noqa: E402
 
 draw_morris_figures(
     snakemake.input.morris,  # noqa: F821
