@@ -7,6 +7,10 @@ Every function takes tables as read from the results layout and writes one PNG.
 The functions are imported on first use (:func:`__getattr__`): a figure job imports the module it
 draws with and what that needs, not every figure's (the ride figures need scipy, for one), and no
 module imports ``matplotlib.pyplot`` (figures are files, drawn by Agg).
+
+May import: :mod:`qvm.sensitivity`, :mod:`qvm.store`, :mod:`qvm.measures`, :mod:`qvm.vehicle`,
+:mod:`qvm.road` and below. Not the study config, the stages or the report: a figure is given
+its tables and draws them.
 """
 
 import importlib

@@ -14,6 +14,9 @@ there. One module per kind of road:
 * :mod:`qvm.road.config`: the road of a study config (``road: {type: bumps | iso8608 | csv}``),
   :func:`road_from_config`.
 
+May import: nothing else of qvm. A road knows no vehicle, solver or study (its own
+:mod:`.config` reads the ``road`` key of a study config into a road).
+
 References
 ----------
 .. [1] Lajqi, S. et al. (2012). Modeling, simulation and sensitive analyzing of the terrain

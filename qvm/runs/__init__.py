@@ -37,6 +37,10 @@ finished run to MLflow (config key ``mlflow_tracking_uri``, ``qvm runs export-ml
 
 Units: metrics are in SI units as in :mod:`qvm.measures.outputs` (accelerations [m/s^2], forces [N],
 travel [m], times [s]); wall and CPU times [s]; memory [MiB]; speeds [km/h].
+
+May import: :mod:`qvm.report`, :mod:`qvm.plots` (the comparison figure), :mod:`qvm.study` and
+every layer below. Not the stages: a stage reports progress through :mod:`~qvm.runs.progress`
+and the workflow's tracking rules record the run.
 """
 
 from qvm.runs.common import (

@@ -15,6 +15,9 @@ YAML ``.nan`` passes every bound, as ``nan <= 0`` and ``nan > 3600`` are both fa
 ``integer`` is written without a decimal point (JSON takes ``64.0`` as an integer; Python code
 downstream does not). What a schema cannot say (a range that contains its reference, a duration
 that is a whole number of steps) is checked by the module that reads the file.
+
+The bottom layer with :mod:`qvm.kernels`: it imports no other part of qvm, so that every
+layer that reads a file can validate it.
 """
 
 from __future__ import annotations

@@ -31,6 +31,10 @@ Methods
 
 The names below are imported on first use (PEP 562): ``import qvm.kernels.layout`` (the
 Snakefile's lane count) does not pay for numba.
+
+May import: :mod:`qvm.measures` (the metrics the kernels fold in), :mod:`qvm.vehicle`,
+:mod:`qvm.road`, :mod:`qvm.kernels`. Not the store, the analyses or the study: a stage runs the
+solver and writes what it returns.
 """
 
 import importlib
