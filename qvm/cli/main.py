@@ -5,6 +5,8 @@
     prints the metrics, as a table or (``--json``) as JSON.
 ``qvm ride``, ``qvm iri``
     Spectral ride figures on an ISO 8608 road; the IRI of a profile (:mod:`qvm.cli.ride`).
+``qvm optimize``
+    Pareto-optimal and robust suspension design over chosen parameters (:mod:`qvm.cli.optimize`).
 ``qvm check CONFIG``
     Validates a study config and its vehicle file and prints the resolved config.
 ``qvm runs``
@@ -26,7 +28,7 @@ import warnings
 import yaml
 
 from qvm import schemas
-from qvm.cli import ride, roads
+from qvm.cli import optimize, ride, roads
 from qvm.cli.common import check_speeds, default_speeds, format_table, warn
 from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
 from qvm.road import ISO8608Road, RoadError, SineInTime
@@ -274,6 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_simulate_parser(sub, tires)
     ride.add_ride_parser(sub, tires)
     ride.add_iri_parser(sub)
+    optimize.add_optimize_parser(sub, tires)
     _add_check_parser(sub)
     _add_runs_parser(sub)  # qvm runs [compare A B | verify RUN | export-mlflow RUN]
     return parser

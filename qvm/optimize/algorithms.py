@@ -283,5 +283,7 @@ def _history(rows, final_F, n_obj) -> pd.DataFrame:
     for generation, evaluations, F in rows:
         best = float(F[:, 0].min()) if len(F) else np.nan
         hv = hypervolume(F, ideal, nadir) if ideal is not None else np.nan
-        records.append({"generation": generation, "evaluations": evaluations, "best": best, "hypervolume": hv})
+        records.append(
+            {"generation": generation, "evaluations": evaluations, "best": best, "hypervolume": hv}
+        )
     return pd.DataFrame(records, columns=["generation", "evaluations", "best", "hypervolume"])

@@ -99,7 +99,9 @@ class Evaluation:
         """G <= 0 when feasible, shape (n, n_constraints): metric / limit - 1, or P - p."""
         columns = [self.metrics[c.metric] / c.limit - 1.0 for c in problem.upper_bounds]
         columns += [self.probabilities[c.text] - c.probability for c in problem.reliability]
-        return np.column_stack(columns) if columns else np.zeros((len(self.metrics[problem.objectives[0]]), 0))
+        return (
+            np.column_stack(columns) if columns else np.zeros((len(self.metrics[problem.objectives[0]]), 0))
+        )
 
     def feasible(self, problem: DesignProblem) -> np.ndarray:
         return np.all(self.constraint_values(problem) <= 0.0, axis=1)
@@ -136,7 +138,9 @@ class Evaluator:
             per_speed = metric_values(p, params, road=self._road, settle=self._settle)
         else:
             n_s = self.deviations.shape[0]
-            raw = metric_values(p, robust_mode.expand(params, self.deviations), road=self._road, settle=self._settle)
+            raw = metric_values(
+                p, robust_mode.expand(params, self.deviations), road=self._road, settle=self._settle
+            )
             raw = {name: v.reshape(len(p.speeds_kmh), n, n_s) for name, v in raw.items()}
             per_speed = {name: robust_mode.robust_statistic(v, p.robust) for name, v in raw.items()}
             for c in p.reliability:

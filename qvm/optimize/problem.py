@@ -142,8 +142,7 @@ def parse_bounds(text: str, label: str = "--bounds") -> tuple[str, tuple[float, 
         return name.strip(), (float(lo), float(hi))
     except ValueError:
         raise OptimizeError(
-            f"{label} {text!r}: expected PARAMETER=LOWER:UPPER in the parameter's SI unit, e.g. "
-            "c_d=500:8000"
+            f"{label} {text!r}: expected PARAMETER=LOWER:UPPER in the parameter's SI unit, e.g. c_d=500:8000"
         ) from None
 
 
