@@ -104,8 +104,13 @@ def _units(problem) -> dict:
 
 def _optimize_command(args) -> int:
     problem = problem_from_args(args)
-    from qvm.optimize.algorithms import run_optimization  # pymoo (and numba on the time domain) on use
+    from qvm.optimize.algorithms import (
+        check_sizes,
+        run_optimization,
+    )  # pymoo (and numba on the time domain) on use
     from qvm.optimize.decisions import decide
+
+    check_sizes(args.population, args.generations, args.seed)
 
     def progress(line):
         print(f"qvm optimize: {line}", file=sys.stderr)

@@ -35,6 +35,7 @@ __all__ = [
     "HV_REFERENCE",
     "OptimizationResult",
     "run_optimization",
+    "check_sizes",
     "hypervolume",
     "nondominated",
 ]
@@ -140,7 +141,7 @@ class _Recorder:
     def notify(self, algorithm):
         opt = algorithm.opt
         F = opt.get("F")
-        feasible = opt.get("feasible").ravel() if opt.get("feasible") is not None else np.ones(len(F), bool)
+        feasible = opt.get("FEAS").ravel() if opt.get("FEAS") is not None else np.ones(len(F), bool)
         F = F[feasible] if len(F) else F
         self.rows.append((algorithm.n_gen, algorithm.evaluator.n_eval, np.array(F, dtype=float)))
         if self.progress is not None and (algorithm.n_gen % self.every == 0 or algorithm.n_gen == 1):
@@ -151,7 +152,9 @@ class _Recorder:
             )
 
 
-def _check_sizes(population, generations, seed, labels):
+def check_sizes(population, generations, seed, labels=None):
+    """Refuse a population, generation count or seed out of bounds, naming it by ``labels``."""
+    labels = {"population": "--population", "generations": "--generations", "seed": "--seed"} | (labels or {})
     for key, value, lo, hi in (
         ("population", population, 4, MAX_POPULATION),
         ("generations", generations, 1, MAX_GENERATIONS),
@@ -191,9 +194,8 @@ def run_optimization(
     from pymoo.core.problem import Problem
     from pymoo.optimize import minimize
 
-    labels = {"population": "--population", "generations": "--generations", "seed": "--seed"} | (labels or {})
     seed = problem.seed if seed is None else seed
-    _check_sizes(population, generations, seed, labels)
+    check_sizes(population, generations, seed, labels)
     evaluator = Evaluator(problem)
     n_obj = len(problem.objectives)
 
@@ -266,7 +268,7 @@ def _front(res) -> np.ndarray:
     opt = res.opt
     if opt is None or len(opt) == 0:
         return np.empty((0, res.problem.n_var))
-    feasible = opt.get("feasible").ravel()
+    feasible = opt.get("FEAS").ravel()
     X = np.atleast_2d(opt.get("X"))[feasible]
     F = np.atleast_2d(opt.get("F"))[feasible]
     if len(X) == 0:

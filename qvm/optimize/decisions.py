@@ -48,10 +48,12 @@ def knee(F) -> tuple[int | None, str]:
     if F.shape[0] >= MIN_KNEE_DESIGNS:
         import warnings
 
-        from pymoo.mcdm.high_tradeoff import HighTradeoffPoints  # on use: pymoo
-
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # 0/0 trade-off against a point itself: NaN, skipped
+            # pymoo imports scipy.spatial.ckdtree (deprecated there); a trade-off of a point
+            # against itself is 0/0, NaN, and skipped by pymoo
+            warnings.simplefilter("ignore")
+            from pymoo.mcdm.high_tradeoff import HighTradeoffPoints  # on use: pymoo
+
             found = HighTradeoffPoints().do(Fn)
         if found is not None and len(found):
             found = np.atleast_1d(found)
@@ -92,7 +94,9 @@ def place_reference(front_F, reference_F, objectives, feasible=True) -> Placemen
     if F.shape[0] == 0:
         return Placement(False, bool(feasible), None, {})
     dominating = np.flatnonzero(np.all(F <= ref, axis=1) & np.any(F < ref, axis=1))
-    relative = (F - ref) / np.abs(ref)
+    # relative to the reference; an objective the reference has at 0 (contact_loss_s): absolute
+    scale = np.where(ref != 0, np.abs(ref), 1.0)
+    relative = (F - ref) / scale
     if dominating.size:
         by = int(dominating[np.argmax((-relative[dominating]).min(axis=1))])
     else:
