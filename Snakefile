@@ -60,6 +60,7 @@ else:
     include: "workflow/rules/paper.smk"
     include: "workflow/rules/sobol.smk"
     include: "workflow/rules/screening.smk"
+    include: "workflow/rules/optimize.smk"
     include: "workflow/rules/report.smk"
     include: "workflow/rules/ride.smk"
     include: "workflow/rules/tracking.smk"
@@ -69,6 +70,7 @@ else:
         input:
             all_outputs(),
             RIDE_OUTPUTS,
+            OPTIMIZE_OUTPUTS,
 
     onstart:
         tracking_start()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import math
+from pathlib import Path
 
 import jinja2
 import numpy as np
@@ -17,6 +18,7 @@ import pandas as pd
 
 from qvm.measures.columns import ALL_METRIC_UNITS as UNITS
 from qvm.measures.columns import format_metric, tire_order
+from qvm.report.optimize import optimize_context
 from qvm.sensitivity.degenerate import DEGENERATE_MODAL_FRACTION, degenerate_metrics, flagged_cases
 from qvm.sensitivity.exceedance import exceedance_rows
 from qvm.sensitivity.morris import morris_rankings
@@ -401,6 +403,7 @@ def write_summary(
         ci_flag=CI_FLAG,
         margin=HALF_WIDTH_MARGIN,
         **_screening(morris_path, exceedance_path, exceedance_indices_path),
+        optimize=optimize_context(Path(out_path).parent),  # the optimize stage's section, if it ran
     )
 
 

@@ -491,3 +491,124 @@ properties:
             description: >-
               Parameter sets per job [-], each simulated on every class and tyre model; sets the
               number of jobs per speed (metrics only, so a job's memory does not grow with it).
+  optimize:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >-
+      The optimize stage (qvm.stages.optimize, docs/guide/optimisation.md): Pareto-optimal and
+      robust design of the suspension, one NSGA-II run (pymoo; differential evolution for one
+      objective) per named problem. Checked in qvm.study.optimize.check_optimize besides this
+      schema: metric and parameter names, bounds inside the physical range, constraints that
+      parse, metrics the problem's route can give, robust mode only with a vehicle file's
+      distributions.
+    properties:
+      problems:
+        type: object
+        default: {}
+        description: >-
+          Design problems by name (the name is a results folder, optimize/<name>/); empty (the
+          default): no optimize stage.
+        propertyNames: {pattern: "^[A-Za-z0-9_-]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [objectives, vary]
+          properties:
+            objectives:
+              type: array
+              minItems: 1
+              maxItems: 3
+              uniqueItems: true
+              items: {type: string, description: "A metric name, minimised (its SI unit)"}
+              description: Metrics to minimise, 1 to 3 (NSGA-II for 2 or 3).
+            vary:
+              type: array
+              minItems: 1
+              uniqueItems: true
+              items: {enum: [k_s, c_d, k_t, m_s, m_u]}
+              description: Design variables; the other parameters stay at the vehicle's reference values.
+            bounds:
+              type: object
+              default: {}
+              description: >-
+                Bounds [lower, upper] of design variables in their SI unit (N/m, N*s/m, kg);
+                default the vehicle file's ranges.
+              additionalProperties:
+                type: array
+                minItems: 2
+                maxItems: 2
+                items: {type: number, exclusiveMinimum: 0, description: "A bound [the parameter's SI unit]"}
+            constraints:
+              type: array
+              default: []
+              items: {type: string, description: "'M<=X' [the metric's SI unit], or 'P(M>X)<=p' in robust mode"}
+              description: Upper bounds on metrics, 'rms_travel<=0.01'; reliability 'P(dlc>0.3)<=0.05' with robust.
+            road:
+              type: string
+              default: study
+              description: >-
+                'study' (the study config's road: the paper's bumps by default), 'iso8608:<class
+                letter A-H | G_d(n0) in m^3>' (default band 0.011-2.83 cycles/m, w = 2), or a
+                profile CSV path 'distance,height' [m].
+            speeds_kmh:
+              type: array
+              minItems: 1
+              uniqueItems: true
+              items: {type: number, exclusiveMinimum: 0, maximum: 300, description: "Vehicle speed [km/h]"}
+              default: [72]
+              description: Operating speeds; a design is judged by its worst case over them [km/h].
+            aggregate:
+              enum: [worst, mean]
+              default: worst
+              description: How the speeds combine for each metric, the largest value or the mean.
+            tire:
+              enum: [linear, liftoff]
+              default: linear
+              description: Tyre contact of the problem's runs.
+            duration:
+              type: [number, "null"]
+              exclusiveMinimum: 1
+              maximum: 3600
+              default: null
+              description: >-
+                Time-domain run [s]; null: 12 s on bumps, the road's end on a profile, settling
+                time + 60 s on a generated ISO 8608 road.
+            robust:
+              type: [object, "null"]
+              default: null
+              additionalProperties: false
+              description: >-
+                Robust mode: each metric as mean + k std over the vehicle file's distributions
+                taken as tolerances around each candidate (one fixed sample); null: nominal.
+              properties:
+                k:
+                  type: number
+                  minimum: 0
+                  maximum: 10
+                  default: 2.0
+                  description: k of mean + k std [-].
+                samples:
+                  type: integer
+                  minimum: 8
+                  maximum: 65536
+                  default: 64
+                  description: Size of the fixed tolerance sample [-].
+      population:
+        type: integer
+        minimum: 4
+        maximum: 10000
+        default: 40
+        description: Population size of every problem [-].
+      generations:
+        type: integer
+        minimum: 1
+        maximum: 10000
+        default: 60
+        description: Generations of every problem [-]; evaluations = population x generations.
+      seed:
+        type: integer
+        minimum: 0
+        maximum: 4294967295
+        default: 1
+        description: Seed of the optimiser, the tolerance sample and a generated road [-].

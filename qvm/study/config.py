@@ -40,6 +40,7 @@ from qvm.road import (
 )
 from qvm.road.config import file_sha256 as _file_sha256
 from qvm.study.errors import ConfigError, _at
+from qvm.study.optimize import check_optimize
 from qvm.study.ride import check_ride
 from qvm.study.sources import ConfigSources
 from qvm.vehicle.model import check_time_step
@@ -414,6 +415,7 @@ def check_study(config: dict, where="config", vehicle=None, road_files=None) -> 
     _ride_metrics(config, spec, where)
     if config["ride"]["classes"]:
         check_ride(config, where, vehicle)
+    check_optimize(config, where, vehicle)  # nothing without optimize.problems
 
 
 def _check_road(config, key, where, road_file=None):

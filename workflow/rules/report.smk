@@ -134,6 +134,7 @@ rule summary:
         morris=f"{R}/screening/morris.parquet" if MORRIS["trajectories"] else [],
         exceedance=f"{R}/sobol/exceedance.parquet" if EXCEEDANCE else [],
         exceedance_indices=f"{R}/sobol/indices_exceedance.parquet" if EXCEEDANCE else [],
+        optimize=OPT_DECISIONS,  # its section of summary.md (qvm.report.optimize)
     output:
         summary=report(
             f"{R}/summary.md", caption="../report/summary.rst", category="0 Summary"
