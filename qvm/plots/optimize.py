@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from qvm.measures.columns import ALL_METRIC_UNITS
 from qvm.plots import layout
 from qvm.vehicle.parameters import PARAMETER_UNITS
