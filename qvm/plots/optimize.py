@@ -75,7 +75,7 @@ def pareto_figure(front, history, decision, path, *, dpi=120):
     ax.set_xlabel(_axis(x_name))
     ax.set_ylabel(_axis(y_name))
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="best")  # clear of the reference, often far up and right
     ax.set_title("feasible non-dominated designs", fontsize=9)
     if history["hypervolume"].notna().any():
         hv.plot(history["evaluations"], history["hypervolume"], color=FRONT)

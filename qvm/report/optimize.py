@@ -43,9 +43,9 @@ def optimize_context(study_dir) -> list[dict] | None:
             if record["knee"] is not None:
                 picks["knee"] = record["knee"]
             for label, i in picks.items():
-                rows.append({"label": label, "values": [float(front[c].iloc[i]) for c in columns]})
+                rows.append({"label": label, "cells": [float(front[c].iloc[i]) for c in columns]})
         rows.append(
-            {"label": "reference", "values": [record["reference"].get(c, float("nan")) for c in columns]}
+            {"label": "reference", "cells": [record["reference"].get(c, float("nan")) for c in columns]}
         )
         problems.append(record | {"columns": [(c, _unit(c)) for c in columns], "rows": rows})
     return problems or None
