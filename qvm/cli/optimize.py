@@ -104,11 +104,11 @@ def _units(problem) -> dict:
 
 def _optimize_command(args) -> int:
     problem = problem_from_args(args)
-    from qvm.optimize.algorithms import (
+    from qvm.optimize.algorithms import (  # pandas, pymoo: not for qvm --help
         check_sizes,
         run_optimization,
     )  # pymoo (and numba on the time domain) on use
-    from qvm.optimize.decisions import decide
+    from qvm.optimize.decisions import decide  # pandas, pymoo: not for qvm --help
 
     check_sizes(args.population, args.generations, args.seed)
 
@@ -125,7 +125,7 @@ def _optimize_command(args) -> int:
     decision = decide(result)
     progress(f"{result.evaluations} evaluations in {result.seconds:.3g} s; {len(result.X)} front design(s)")
     if args.out:
-        from qvm.store import write_table
+        from qvm.store import write_table  # pyarrow: only when --out asks for a table
 
         write_table(
             result.front_frame(),

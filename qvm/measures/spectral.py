@@ -160,9 +160,7 @@ def rms_sampling_error(params, road, speed_kmh, duration, *, points_per_decade=P
         The relative standard deviation of ``rms_body_acc``, ``rms_weighted_body_acc``,
         ``rms_tire_force`` (also that of ``dlc``) and ``rms_travel``. [-]
     """
-    from scipy.integrate import (
-        simpson,  # scipy: not in the Snakefile's parse (the config checks import this module)
-    )
+    from scipy.integrate import simpson  # scipy: not in the Snakefile's parse
 
     f = frequency_grid(road, speed_kmh, points_per_decade)
     psd = response_psd(params, road, speed_kmh, f)

@@ -125,7 +125,7 @@ class _Recorder:
     """pymoo callback: each generation's feasible non-dominated objectives and the count."""
 
     def __init__(self, progress=None, every=10):
-        from pymoo.core.callback import Callback
+        from pymoo.core.callback import Callback  # pymoo: 2.4 s to import, only when optimising
 
         recorder = self
 
@@ -191,8 +191,8 @@ def run_optimization(
     -------
     OptimizationResult
     """
-    from pymoo.core.problem import Problem
-    from pymoo.optimize import minimize
+    from pymoo.core.problem import Problem  # pymoo: 2.4 s to import, only when optimising
+    from pymoo.optimize import minimize  # pymoo: 2.4 s to import, only when optimising
 
     seed = problem.seed if seed is None else seed
     check_sizes(population, generations, seed, labels)
@@ -216,11 +216,11 @@ def run_optimization(
                 out["G"] = ev.constraint_values(problem)
 
     if n_obj == 1:
-        from pymoo.algorithms.soo.nonconvex.de import DE
+        from pymoo.algorithms.soo.nonconvex.de import DE  # pymoo: 2.4 s to import, only when optimising
 
         algorithm = DE(pop_size=population, variant="DE/rand/1/bin", CR=0.9, dither="vector")
     else:
-        from pymoo.algorithms.moo.nsga2 import NSGA2
+        from pymoo.algorithms.moo.nsga2 import NSGA2  # pymoo: 2.4 s to import, only when optimising
 
         algorithm = NSGA2(pop_size=population, eliminate_duplicates=True)
     recorder = _Recorder(progress)

@@ -11,11 +11,13 @@ least share), by how much in each objective, and a one-line verdict.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from qvm.measures.columns import ALL_METRIC_UNITS
+from qvm.optimize.evaluate import Evaluator
 from qvm.vehicle.parameters import PARAMETER_UNITS
 
 __all__ = ["knee", "Placement", "place_reference", "verdict", "Decision", "decide"]
@@ -46,8 +48,6 @@ def knee(F) -> tuple[int | None, str]:
         return int(np.argmin(F[:, 0])), "single design"
     Fn = _normalised(F)
     if F.shape[0] >= MIN_KNEE_DESIGNS:
-        import warnings
-
         with warnings.catch_warnings():
             # pymoo imports scipy.spatial.ckdtree (deprecated there); a trade-off of a point
             # against itself is 0/0, NaN, and skipped by pymoo
@@ -58,7 +58,7 @@ def knee(F) -> tuple[int | None, str]:
         if found is not None and len(found):
             found = np.atleast_1d(found)
             return int(found[np.argmin(np.linalg.norm(Fn[found], axis=1))]), "high trade-off"
-    from pymoo.mcdm.pseudo_weights import PseudoWeights
+    from pymoo.mcdm.pseudo_weights import PseudoWeights  # pymoo: 2.4 s to import, only when deciding
 
     index = PseudoWeights(np.full(F.shape[1], 1.0 / F.shape[1])).do(Fn)
     return int(np.atleast_1d(index)[0]), "equal pseudo-weights"
@@ -168,7 +168,6 @@ class Decision:
 
 def decide(result) -> Decision:
     """The decisions of an :class:`qvm.optimize.algorithms.OptimizationResult`."""
-    from qvm.optimize.evaluate import Evaluator
 
     problem = result.problem
     ref_x = problem.reference_x

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import textwrap
+
 from qvm.measures.columns import ALL_METRIC_UNITS
 from qvm.plots import layout
 from qvm.vehicle.parameters import PARAMETER_UNITS
@@ -99,7 +101,6 @@ def pareto_figure(front, history, decision, path, *, dpi=120):
 
 
 def _wrap(text, width):
-    import textwrap
 
     return "\n".join(textwrap.wrap(text, width))
 

@@ -19,10 +19,12 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from qvm.measures.columns import ALL_METRIC_UNITS
+from qvm.optimize.decisions import decide
 from qvm.store import atomic_path, read_table, write_table
 from qvm.study.optimize import problem_from_config
 from qvm.vehicle.parameters import PARAMETER_UNITS
@@ -57,7 +59,6 @@ def run_problem(vehicle, road, simulation, settings, name, problem, pareto_path,
         ``optimize.problems.<name>``.
     """
     from qvm.optimize.algorithms import run_optimization  # pymoo (and numba in the time domain)
-    from qvm.optimize.decisions import decide
 
     design = problem_from_config(_config(vehicle, road, simulation, settings, name, problem), name)
 
@@ -120,7 +121,6 @@ def run_problem(vehicle, road, simulation, settings, name, problem, pareto_path,
 
 def draw_figures(pareto_path, history_path, decision_path, front_png, designs_png, dpi=120):
     """The problem's front and its designs in parameter space (:mod:`qvm.plots.optimize`)."""
-    from pathlib import Path
 
     from qvm.plots.optimize import designs_figure, pareto_figure  # matplotlib: figure jobs only
 
