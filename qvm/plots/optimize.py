@@ -81,7 +81,7 @@ def pareto_figure(front, history, decision, path, *, dpi=120):
     ax.set_title("feasible non-dominated designs", fontsize=9)
     if history["hypervolume"].notna().any():
         hv.plot(history["evaluations"], history["hypervolume"], color=FRONT)
-        hv.set_ylabel("hypervolume, normalised by the final front [-]")
+        hv.set_ylabel("hypervolume (objectives scaled to the final front) [-]")
     else:
         hv.plot(history["evaluations"], history["best"], color=FRONT)
         hv.set_ylabel(f"best {_axis(objectives[0])}")

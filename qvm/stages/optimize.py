@@ -8,7 +8,7 @@ runs it (:func:`qvm.optimize.algorithms.run_optimization`), takes the decisions
   parameters, every objective and constrained metric (SI units in the field metadata), each
   reliability constraint's probability, and ``knee`` (True on the knee's row);
 - ``history.parquet``: generation, evaluations, best (the first objective's least feasible
-  value), hypervolume (normalised by the final front; NaN for one objective);
+  value), hypervolume (in the objectives scaled to the final front's ideal and nadir, reference point 1.1; NaN for one objective);
 - ``decision.json``: the problem as posed, the route, the knee, the reference design's metrics,
   whether the front dominates it and by how much, and the verdict.
 
