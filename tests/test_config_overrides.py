@@ -55,7 +55,7 @@ def _at_the_project_root(monkeypatch):
     monkeypatch.chdir(ROOT)  # vehicle paths of a config are relative to the working directory
 
 
-# --- what Snakemake does with --config (pinned: the README's "Changing settings" rests on it) -------
+# --- what Snakemake does with --config (pinned: docs/guide/studies.md, "Changing settings", rests on it)
 
 
 def test_snakemake_passes_config_values_below_the_top_level_as_strings():

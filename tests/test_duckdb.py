@@ -1,5 +1,5 @@
-"""The results read by another tool: DuckDB's SQL straight on the Parquet files (README, "Reading
-results with other tools").
+"""The results read by another tool: DuckDB's SQL straight on the Parquet files (docs/guide/results.md,
+"Reading results with other tools").
 
 On the shared Sobol-stage run of tests/workflow_helpers.py: the indices, the hive-partitioned
 time series joined with the full-rate metrics, and the registry of runs that ``qvm runs`` writes.

@@ -100,7 +100,7 @@ def test_memory_grows_with_the_series_rate_and_is_capped_by_the_batch(paper_conf
 
 
 def test_the_paper_study_asks_what_the_readme_says(paper_config):
-    # README "Scaling out": 768 MB and 17 min per chunk, twice that on the retry
+    # docs/guide/scaling.md, "Resources of each job": 768 MB and 17 min per chunk, twice that on the retry
     assert resources.sobol_chunk_resources(paper_config) == {"mem_mb": 768, "runtime": 17}
     assert resources.sobol_chunk_resources(paper_config, attempt=2) == {"mem_mb": 1536, "runtime": 34}
     assert resources.chunk_count(paper_config["sobol"]) == 1  # 12288 samples, chunks of 65536

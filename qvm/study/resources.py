@@ -3,8 +3,8 @@
 One model serves the job and the scheduler. :func:`series_batch_runs` sizes the batch of runs
 that a chunk job simulates and writes at once, so that its time series stay within
 :data:`SERIES_BATCH_BYTES`; :func:`sobol_chunk_resources` turns the same batch into the
-``mem_mb`` and ``runtime`` that ``workflow/rules/common.smk`` requests for the job (README,
-"Scaling out"). Both count the time series with the one constant
+``mem_mb`` and ``runtime`` that ``workflow/rules/common.smk`` requests for the job (docs/guide/scaling.md,
+"Resources of each job"). Both count the time series with the one constant
 :data:`SERIES_BYTES_PER_POINT`.
 
 :func:`study_bytes` estimates the bytes a study stores from its config alone, so that the

@@ -145,7 +145,7 @@ def all_outputs():
     ]
 
 
-# Cluster resources of sobol_chunk (workflow/profiles/slurm; README "Scaling out"): the
+# Cluster resources of sobol_chunk (workflow/profiles/slurm; docs/guide/scaling.md): the
 # memory and run time model of a chunk job and its calibration are in qvm.study.resources.
 
 
