@@ -81,6 +81,7 @@ nav:
       - qvm.solve: reference/solve.md
       - qvm.store: reference/store.md
       - qvm.sensitivity: reference/sensitivity.md
+      - qvm.optimize: reference/optimize.md
       - qvm.study: reference/study.md
       - qvm.stages: reference/stages.md
       - qvm.runs: reference/runs.md

@@ -262,3 +262,18 @@ def test_every_page_of_the_site_is_in_the_nav():
     nav = (ROOT / "mkdocs.yml").read_text()
     pages = sorted(p.relative_to(ROOT / "docs").as_posix() for p in (ROOT / "docs").rglob("*.md"))
     assert [p for p in pages if f" {p}\n" not in nav] == []
+
+
+def test_the_api_reference_lists_every_module():
+    """Every module of every package has its entry in docs/reference/<package>.md, and every
+    package has its page: a module added without one would be missing from the site."""
+    pages = {page.stem: page.read_text() for page in (ROOT / "docs" / "reference").glob("*.md")}
+    missing = []
+    for package in sorted(p for p in (ROOT / "qvm").iterdir() if (p / "__init__.py").is_file()):
+        entries = set(re.findall(r"^::: (qvm\.[\w.]+)", pages.get(package.name, ""), flags=re.M))
+        modules = {f"qvm.{package.name}", *(f"qvm.{package.name}.{m.stem}" for m in package.glob("*.py"))}
+        missing += sorted(modules - entries - {f"qvm.{package.name}.__init__"})
+    for module in sorted((ROOT / "qvm").glob("*.py")):
+        if module.stem != "__init__" and module.stem not in pages:
+            missing.append(f"qvm.{module.stem}")
+    assert not missing, f"not in docs/reference/: {missing}"
