@@ -48,7 +48,7 @@ def test_lanes_are_imported_from_the_solver_layout_not_copied():
         if isinstance(node, ast.ImportFrom)
         for alias in node.names
     }
-    assert "LANES" not in assigned and ("solve.layout", "LANES") in imported
+    assert "LANES" not in assigned and ("qvm.kernels.layout", "LANES") in imported
     assert resources.LANES == layout.LANES
 
 
