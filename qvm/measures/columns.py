@@ -21,6 +21,7 @@ __all__ = [
     "METRIC_UNITS",
     "METRIC_DESCRIPTIONS",
     "METRIC_NAMES",
+    "DERIVED_METRIC_NAMES",
     "RIDE_METRIC_UNITS",
     "ALL_METRIC_UNITS",
     "RIDE_METRIC_DESCRIPTIONS",
@@ -49,6 +50,9 @@ METRIC_UNITS = {
     "max_travel": "m",
     "contact_loss_s": "s",
     "contact_loss_events": "1",
+    "max_compression": "m",
+    "max_extension": "m",
+    "peak_dlc": "1",
 }
 METRIC_DESCRIPTIONS = {
     "peak_body_acc": "peak body acceleration max|a_s|, ride comfort; transient, whole run",
@@ -59,8 +63,16 @@ METRIC_DESCRIPTIONS = {
     "max_travel": "maximum suspension travel max|z_s - z_u| (eq. 17); transient, whole run",
     "contact_loss_s": "total time the tyre is off the road (linear tyre: f_z < 0); transient, whole run",
     "contact_loss_events": "number of times f_z drops below 0; transient, whole run",
+    "max_compression": "largest compression max(z_u - z_s) from static equilibrium, towards the bump stop "
+    "(0 if the suspension never compresses); transient, whole run",
+    "max_extension": "largest extension max(z_s - z_u) from static equilibrium, towards full rebound "
+    "(0 if the suspension never extends); transient, whole run",
+    "peak_dlc": "peak dynamic load coefficient: peak_tire_force over the static load g (m_s + m_u), "
+    "road holding comparable between vehicles of different mass; transient, whole run",
 }
 METRIC_NAMES = tuple(METRIC_UNITS)
+# computed from the other metrics and the parameters after the loop, not accumulated in it
+DERIVED_METRIC_NAMES = ("peak_dlc",)
 RIDE_METRIC_UNITS = {
     "rms_weighted_body_acc": "m/s^2",
     "vdv": "m/s^1.75",

@@ -19,6 +19,9 @@ max_travel             m          T   max |z_s - z_u|
 contact_loss_s         s          T   time off the road: contact function F_static + k_t (z_r - z_u)
                                       < 0, taken linear between samples (linear tyre: f_z < 0)
 contact_loss_events    1          T   number of times the contact function drops below 0
+max_compression        m          T   max (z_u - z_s), 0 if never positive (towards the bump stop)
+max_extension          m          T   max (z_s - z_u), 0 if never positive (towards full rebound)
+peak_dlc               1          T   peak_tire_force / (g (m_s + m_u)), derived after the loop
 =====================  =========  ==  ==================================================
 
 and, with ``comfort`` (the ride metrics, ISO 2631-1 and road holding; a_w is a_s weighted by
@@ -58,6 +61,7 @@ import numpy as np
 from qvm.kernels.cache import kernel_jit
 from qvm.measures.columns import (
     CHANNEL_UNITS,
+    DERIVED_METRIC_NAMES,
     METRIC_DESCRIPTIONS,
     METRIC_NAMES,
     METRIC_UNITS,
@@ -78,7 +82,9 @@ __all__ = [
     "RIDE_METRIC_NAMES",
     "RIDE_METRIC_UNITS",
     "RIDE_METRIC_DESCRIPTIONS",
+    "ACCUMULATED_METRIC_NAMES",
     "N_METRICS",
+    "derived_metrics",
     "N_RIDE_METRICS",
     "RIDE_SLOTS",
     "channels",
@@ -95,10 +101,22 @@ __all__ = [
     "negative_fraction",
 ]
 
-N_METRICS = len(METRIC_NAMES)
+# the metrics the compiled loop accumulates, in the order of its slots; the others are derived
+ACCUMULATED_METRIC_NAMES = tuple(name for name in METRIC_NAMES if name not in DERIVED_METRIC_NAMES)
+N_METRICS = len(ACCUMULATED_METRIC_NAMES)
 N_RIDE_METRICS = len(RIDE_METRIC_NAMES)
 # slots of the in-loop accumulator; the sum of squares becomes the RMS in metric_finish
-_PEAK_ACC, _SUM_SQ_ACC, _PEAK_FTIRE, _MIN_FZ, _MAX_TRAVEL, _LOSS_S, _LOSS_EVENTS = range(N_METRICS)
+(
+    _PEAK_ACC,
+    _SUM_SQ_ACC,
+    _PEAK_FTIRE,
+    _MIN_FZ,
+    _MAX_TRAVEL,
+    _LOSS_S,
+    _LOSS_EVENTS,
+    _MAX_COMPRESSION,
+    _MAX_EXTENSION,
+) = range(N_METRICS)
 # slots of the ride accumulator (ride_update), before the Wk filter's state (2 a section):
 # sums of a_w^2 (settled), a_w^4 (whole run), f_tire^2 and travel^2 (settled), max |a_w|
 # (settled), the running sum of a_w^2 over the MTVV window and its largest full-window value
@@ -204,6 +222,7 @@ def metrics(params, timepts, z_r, states, forces=None, settle=0.0, comfort=False
     dict of str to ndarray, shape (n_runs,)
         METRIC_NAMES, then RIDE_METRIC_NAMES with ``comfort``.
     """
+    p = as_batch(params)
     ch = channels(params, timepts, z_r, states, forces)
     f_z = ch["f_z"]
     dt = np.diff(timepts)[None, :]
@@ -217,10 +236,33 @@ def metrics(params, timepts, z_r, states, forces=None, settle=0.0, comfort=False
         "max_travel": np.abs(ch["travel"]).max(axis=1),
         "contact_loss_s": np.sum(dt * _negative_fraction(a, b), axis=1),
         "contact_loss_events": ((a >= 0) & (b < 0)).sum(axis=1) + (ch["contact"][:, 0] < 0),
+        "max_compression": np.maximum(-ch["travel"].min(axis=1), 0.0),
+        "max_extension": np.maximum(ch["travel"].max(axis=1), 0.0),
     }
+    out |= derived_metrics(p, out)
     if comfort:
         out |= ride_metrics(params, ch, step, settle)
     return out
+
+
+def derived_metrics(params, values) -> dict:
+    """The metrics of :data:`qvm.measures.columns.DERIVED_METRIC_NAMES` from the accumulated ones.
+
+    ``peak_dlc`` = ``peak_tire_force`` / (g (m_s + m_u)) [1], the peak dynamic tyre force over the
+    static load, as DLC is the RMS one over it.
+
+    Parameters
+    ----------
+    params : array_like, shape (n_runs, 5)
+    values : dict of str to ndarray, shape (n_runs,)
+        At least ``peak_tire_force`` [N].
+
+    Returns
+    -------
+    dict of str to ndarray, shape (n_runs,), in the order of DERIVED_METRIC_NAMES
+    """
+    p = as_batch(params)
+    return {"peak_dlc": values["peak_tire_force"] / (GRAVITY * (p[:, 3] + p[:, 4]))}
 
 
 def ride_metrics(params, ch, dt, settle=0.0):
@@ -263,6 +305,8 @@ def metric_init(acc, j, contact0, f_z0, a_s0, f_tire0, travel0, weight):
     acc[_MAX_TRAVEL, j] = abs(travel0)
     acc[_LOSS_S, j] = 0.0
     acc[_LOSS_EVENTS, j] = 1.0 if contact0 < 0.0 else 0.0
+    acc[_MAX_COMPRESSION, j] = max(-travel0, 0.0)
+    acc[_MAX_EXTENSION, j] = max(travel0, 0.0)
 
 
 @kernel_jit(inline="always")
@@ -279,6 +323,8 @@ def metric_update(acc, j, contact_prev, contact, f_z, a_s, f_tire, travel, dt, w
     acc[_MAX_TRAVEL, j] = max(acc[_MAX_TRAVEL, j], abs(travel))
     acc[_LOSS_S, j] += dt * negative_fraction(contact_prev, contact)
     acc[_LOSS_EVENTS, j] += 1.0 if (contact_prev >= 0.0 and contact < 0.0) else 0.0
+    acc[_MAX_COMPRESSION, j] = max(acc[_MAX_COMPRESSION, j], -travel)
+    acc[_MAX_EXTENSION, j] = max(acc[_MAX_EXTENSION, j], travel)
 
 
 @kernel_jit(inline="always")
@@ -293,7 +339,8 @@ def negative_fraction(a, b):
 
 @kernel_jit(inline="always")
 def metric_finish(acc, j, n_settled, out):
-    """Write column j of the accumulator as metrics into ``out`` (shape (N_METRICS,)).
+    """Write column j of the accumulator as metrics into ``out`` (shape (N_METRICS,), the order
+    of ACCUMULATED_METRIC_NAMES; the derived ones follow after the loop, :func:`derived_metrics`).
 
     ``n_settled``: samples of the stationary measures (t >= settle).
     """

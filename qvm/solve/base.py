@@ -116,7 +116,8 @@ def allocate(problem: Problem) -> Allocation:
 
 def compiled_output(problem: Problem, arrays: Allocation):
     """(states, metrics) of the runner contract from the arrays of :func:`allocate`."""
-    metrics = {name: arrays.metric_array[:, i] for i, name in enumerate(outputs.METRIC_NAMES)}
+    metrics = {name: arrays.metric_array[:, i] for i, name in enumerate(outputs.ACCUMULATED_METRIC_NAMES)}
+    metrics |= outputs.derived_metrics(problem.params, metrics)
     if problem.comfort:
         metrics |= {name: arrays.ride_array[:, i] for i, name in enumerate(outputs.RIDE_METRIC_NAMES)}
     return (arrays.states if problem.keep_states else None), metrics
