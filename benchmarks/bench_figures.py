@@ -96,13 +96,21 @@ def _snakemake(job, tire, results: Path, config: dict, vehicle: str, out: Path, 
             "fig14",
         )
         outputs = {key: out / f"{key}.png" for key in keys}
+        oat_speeds = (
+            config["oat"]["speed_kmh"]
+            if isinstance(config["oat"]["speed_kmh"], list)
+            else [config["oat"]["speed_kmh"]]
+        )
+        outputs["oat_more"] = [
+            out / f"{key}_v{v:g}.png" for v in oat_speeds[1:] for key in ("fig12", "fig13", "fig14")
+        ]
         params = dict(
             dpi=dpi,
             amplitude=config["verification"]["amplitude"],
             omega=config["verification"]["omega"],
             vehicle=vehicle,
             speeds=[path.stem[1:] for path in speeds],
-            oat_speed=config["oat"]["speed_kmh"],
+            oat_speeds=[float(v) for v in oat_speeds],
         )
 
     def strings(mapping):  # paths as Snakemake passes them

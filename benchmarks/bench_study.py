@@ -225,14 +225,16 @@ def arithmetic_seconds(overrides: dict, threads: int) -> dict:
         for tire in config["tire_models"]:
             simulate(spec, road, speed, dt=sim["dt"], duration=sim["duration"], tire=tire)
     design = oat_design(spec)
-    simulate(
-        design[list(PARAMETER_NAMES)],
-        road,
-        config["oat"]["speed_kmh"],
-        dt=sim["dt"],
-        duration=sim["duration"],
-        suspension=spec.suspension,
-    )
+    oat = config["oat"]["speed_kmh"]
+    for speed in oat if isinstance(oat, list) else [oat]:
+        simulate(
+            design[list(PARAMETER_NAMES)],
+            road,
+            speed,
+            dt=sim["dt"],
+            duration=sim["duration"],
+            suspension=spec.suspension,
+        )
     out["speeds, OAT"] = time.perf_counter() - t
     t = time.perf_counter()
     for speed in config["speeds_kmh"]:

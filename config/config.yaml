@@ -24,7 +24,7 @@ verification:            # z_r = 0.1 sin(2 t), Figs 5-6
   duration: 20.0         # [s]
 
 oat:
-  speed_kmh: 10          # Figs 12-14
+  speed_kmh: [10, 20, 40] # Figs 12-14 at each speed (the paper's at 10 km/h keep its names)
 
 sobol:
   n_base: 1024           # N, a power of two: N (2D + 2) = 12288 runs per speed
@@ -35,7 +35,7 @@ sobol:
   confidence: 0.95
   chunk_size: 65536      # samples per job (its memory is bounded by a batch within the job)
   timeseries_rate_hz: 50 # [Hz]
-  metrics: [peak_body_acc, rms_body_acc, peak_tire_force, min_tire_force, max_travel, contact_loss_s]
+  metrics: [peak_body_acc, rms_body_acc, peak_tire_force, peak_dlc, min_tire_force, max_travel, contact_loss_s]
 
 figures:
   dpi: 120

@@ -228,7 +228,21 @@ properties:
     default: {}
     description: The one-at-a-time study of the paper (Figs 12-14), each parameter over its range.
     properties:
-      speed_kmh: {type: number, exclusiveMinimum: 0, maximum: 300, default: 10, description: "Speed of the one-at-a-time runs [km/h]"}
+      speed_kmh:
+        oneOf:
+          - {type: number, exclusiveMinimum: 0, maximum: 300}
+          - type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: number, exclusiveMinimum: 0, maximum: 300, description: "Speed of the one-at-a-time runs [km/h]"}
+        default: 10
+        description: >-
+          Speed or speeds of the one-at-a-time runs [km/h]: one number (the paper's 10 km/h) or a
+          list, e.g. the study's speeds_kmh. Figs 12-14 are drawn at the first speed under their
+          names (figures/fig12_oat_body_acceleration.png, ...) and at each other speed v as
+          figures/fig12_oat_body_acceleration_v<v>.png; summary.md gives each parameter's change of
+          every metric at its lower and upper limit at each speed. oat/oat.parquet holds every speed
+          (its speed_kmh column).
   sobol:
     type: object
     additionalProperties: false
@@ -257,10 +271,11 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [peak_body_acc, rms_body_acc, peak_tire_force, min_tire_force, max_travel, contact_loss_s, rms_weighted_body_acc, vdv, mtvv, crest_factor, rms_tire_force, dlc, rms_travel]}
-        default: [peak_body_acc, rms_body_acc, peak_tire_force, min_tire_force, max_travel, contact_loss_s]
+        items: {enum: [peak_body_acc, rms_body_acc, peak_tire_force, min_tire_force, max_travel, contact_loss_s, contact_loss_events, max_compression, max_extension, peak_dlc, rms_weighted_body_acc, vdv, mtvv, crest_factor, rms_tire_force, dlc, rms_travel]}
+        default: [peak_body_acc, rms_body_acc, peak_tire_force, peak_dlc, min_tire_force, max_travel, contact_loss_s]
         description: >-
-          Metrics whose Sobol indices are computed: the core metrics, and the solver's ride
+          Metrics whose Sobol indices are computed (names and units: qvm.measures.columns; peak_dlc
+          is peak_tire_force over the static load, for comparing vehicles of different mass): the core metrics, and the solver's ride
           metrics (ISO 2631-1 rms_weighted_body_acc, vdv, mtvv, crest_factor; rms_tire_force,
           dlc, rms_travel), computed only when one is named here (see simulation.settle).
       timeseries_channels:

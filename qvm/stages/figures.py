@@ -5,6 +5,10 @@ matplotlib is imported by the jobs that draw only, inside each function.
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import numpy as np
+
 from qvm import plots
 from qvm.measures.columns import PAPER_TYRE
 from qvm.sensitivity.degenerate import degenerate_metrics, flagged_cases
@@ -67,14 +71,34 @@ def draw_speed_figures(vehicle_path, series_paths: dict, out: dict, dpi=120, roa
     plots.speeds_figure(frames, "travel", out["fig11"], title=f"Fig. 11 — suspension travel {tyre}", dpi=dpi)
 
 
-def draw_oat_figures(series_path, speed_kmh, out: dict, dpi=120):
-    """Figs 12-14: the one-at-a-time runs of Table 3."""
+def draw_oat_figures(series_path, speeds_kmh, out: dict, dpi=120):
+    """Figs 12-14: the one-at-a-time runs of Table 3, at each speed of ``speeds_kmh`` [km/h].
+
+    ``out`` maps "fig12", "fig13", "fig14" to one path each per speed, in the order of
+    ``speeds_kmh`` (a single path and a single speed are taken as lists of one).
+    """
 
     series = read_table(series_path)
-    suffix = f"one parameter at a time over Table 3, {speed_kmh:g} km/h {PAPER_TYRE}"
-    plots.oat_figure(series, "a_s", out["fig12"], title=f"Fig. 12 — body acceleration, {suffix}", dpi=dpi)
-    plots.oat_figure(series, "f_z", out["fig13"], title=f"Fig. 13 — total tyre force, {suffix}", dpi=dpi)
-    plots.oat_figure(series, "travel", out["fig14"], title=f"Fig. 14 — suspension travel, {suffix}", dpi=dpi)
+    speeds = [float(v) for v in np.atleast_1d(speeds_kmh)]
+    paths = {key: [value] if isinstance(value, (str, Path)) else list(value) for key, value in out.items()}
+    for key, value in paths.items():
+        if len(value) != len(speeds):
+            raise ValueError(
+                f"draw_oat_figures: {len(value)} paths for {key}; expected one per speed, {len(speeds)}"
+            )
+    for k, speed in enumerate(speeds):
+        runs = series[series["speed_kmh"] == speed]
+        if runs.empty:
+            raise ValueError(
+                f"{series_path}: no one-at-a-time runs at {speed:g} km/h; expected oat.speed_kmh's runs"
+            )
+        suffix = f"one parameter at a time over Table 3, {speed:g} km/h {PAPER_TYRE}"
+        for key, channel, what in (
+            ("fig12", "a_s", "Fig. 12 — body acceleration"),
+            ("fig13", "f_z", "Fig. 13 — total tyre force"),
+            ("fig14", "travel", "Fig. 14 — suspension travel"),
+        ):
+            plots.oat_figure(runs, channel, paths[key][k], title=f"{what}, {suffix}", dpi=dpi)
 
 
 def draw_sobol_figures(

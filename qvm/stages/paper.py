@@ -131,36 +131,42 @@ def run_speed(
     write_table(pd.concat(metrics, ignore_index=True), metrics_path)
 
 
-def run_oat(vehicle_path, road_config: dict, speed_kmh: float, simulation: dict, series_path, metrics_path):
-    """One-at-a-time runs of Table 3 at one speed (Figs 12-14), long format."""
+def run_oat(vehicle_path, road_config: dict, speeds_kmh, simulation: dict, series_path, metrics_path):
+    """One-at-a-time runs of Table 3 at each speed of ``speeds_kmh`` (one or a list; Figs 12-14),
+    long format: the speeds stacked, in the given order, told apart by ``speed_kmh`` [km/h]."""
     from qvm.solve import simulate  # numba: imported by the jobs that simulate only
 
     spec = load_vehicle(vehicle_path)
     design = oat_design(spec)
-    result = simulate(
-        design[list(PARAMETER_NAMES)],
-        road_from_config(road_config),
-        speed_kmh,
-        dt=simulation["dt"],
-        duration=simulation["duration"],
-        suspension=spec.suspension,
-        **_ride(simulation),
-    )
-    n_t = result.timepts.size
-    ids = {
-        "parameter": np.repeat(design["parameter"].to_numpy(), n_t),
-        "level": np.repeat(design["level"].to_numpy(), n_t),
-        "value": np.repeat(design["value"].to_numpy(), n_t),
-        "speed_kmh": np.full(design.shape[0] * n_t, float(speed_kmh)),
-    }
-    write_table(_series(result, **ids), series_path)
-    metrics = _metric_rows(
-        result, case="oat", method=result.method, tire="linear", speed_kmh=float(speed_kmh)
-    )
-    metrics.insert(4, "parameter", design["parameter"])
-    metrics.insert(5, "level", design["level"])
-    metrics.insert(6, "value", design["value"])
-    write_table(metrics, metrics_path)
+    road = road_from_config(road_config)
+    series, metrics = [], []
+    for speed_kmh in np.atleast_1d(speeds_kmh).astype(float):
+        result = simulate(
+            design[list(PARAMETER_NAMES)],
+            road,
+            speed_kmh,
+            dt=simulation["dt"],
+            duration=simulation["duration"],
+            suspension=spec.suspension,
+            **_ride(simulation),
+        )
+        n_t = result.timepts.size
+        ids = {
+            "parameter": np.repeat(design["parameter"].to_numpy(), n_t),
+            "level": np.repeat(design["level"].to_numpy(), n_t),
+            "value": np.repeat(design["value"].to_numpy(), n_t),
+            "speed_kmh": np.full(design.shape[0] * n_t, float(speed_kmh)),
+        }
+        series.append(pd.DataFrame(_series(result, **ids)))
+        frame = _metric_rows(
+            result, case="oat", method=result.method, tire="linear", speed_kmh=float(speed_kmh)
+        )
+        frame.insert(4, "parameter", design["parameter"])
+        frame.insert(5, "level", design["level"])
+        frame.insert(6, "value", design["value"])
+        metrics.append(frame)
+    write_table(pd.concat(series, ignore_index=True), series_path)
+    write_table(pd.concat(metrics, ignore_index=True), metrics_path)
 
 
 def gather_metrics(paths, out_path):

@@ -40,6 +40,7 @@ from qvm.road import (
 )
 from qvm.road.config import file_sha256 as _file_sha256
 from qvm.study.errors import ConfigError, _at
+from qvm.study.layout import oat_speeds
 from qvm.study.optimize import check_optimize
 from qvm.study.ride import check_ride
 from qvm.study.sources import ConfigSources
@@ -309,7 +310,7 @@ def _fastest(config):
     )
     return max(
         [("speeds_kmh", v) for v in config["speeds_kmh"]]
-        + [("oat.speed_kmh", config["oat"]["speed_kmh"])]
+        + [("oat.speed_kmh", v) for v in oat_speeds(config["oat"])]
         + screening,
         key=lambda item: item[1],
     )
@@ -443,7 +444,7 @@ def _check_road(config, key, where, road_file=None):
     if kind == "bumps":
         for speed_key, speed in [
             ("speeds_kmh", min(config["speeds_kmh"])),
-            ("oat.speed_kmh", config["oat"]["speed_kmh"]),
+            ("oat.speed_kmh", min(oat_speeds(config["oat"]))),
         ]:
             needed = road.traverse_time(speed)
             if duration < needed:

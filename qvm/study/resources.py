@@ -27,6 +27,7 @@ from qvm.kernels.layout import LANES  # the kernel's lane count, without numba
 from qvm.measures.columns import CHANNEL_UNITS, METRIC_NAMES
 from qvm.sensitivity.sobol import LEVELS, n_sobol_samples
 from qvm.study.config import decimation
+from qvm.study.layout import oat_speeds
 from qvm.study.ride import _chunk_runs, ride_sobol_chunk_peak_mb, ride_stored_values, sobol_time_domain
 from qvm.vehicle.parameters import PARAMETER_NAMES, load_vehicle
 
@@ -90,6 +91,7 @@ FIXED_BYTES = 0.3e6  # [B] summary, HTML tables, run records, indices of the met
 # convergence and output distributions, plus the time-resolved indices when series are stored
 # (workflow/rules/report.smk)
 FIGURES_PER_STUDY, FIGURES_PER_TIRE = 10, 4
+OAT_FIGURES = 3  # Figs 12-14 at each further speed of oat.speed_kmh
 RIDE_FIGURES = 4  # figures of the ride stage when ride.classes is set (workflow/rules/ride.smk)
 # refuse a study whose estimate times this exceeds the free space: the densest series measured
 # (40 km/h) take 15 % more than the calibrated mean
@@ -220,7 +222,9 @@ def _table_values(config: dict, points: int) -> int:
     verification, speeds and OAT stages; per-run metrics (chunk parts and gathered); samples;
     time-resolved indices; the ride stage's per-evaluation rows."""
     simulation, sobol = config["simulation"], config["sobol"]
-    runs = len(config["speeds_kmh"]) * len(config["tire_models"]) + len(LEVELS) * len(PARAMETER_NAMES)
+    runs = len(config["speeds_kmh"]) * len(config["tire_models"]) + len(LEVELS) * len(PARAMETER_NAMES) * len(
+        oat_speeds(config["oat"])
+    )
     verification_points = round(config["verification"]["duration"] / simulation["dt"]) + 1
     full_rate = (2 * verification_points + runs * (_steps(simulation) + 1)) * len(CHANNEL_UNITS)
     metrics = 2 * _sobol_runs(config) * len(METRIC_NAMES) + _n_samples(sobol, design_factors(config)) * len(
@@ -283,7 +287,8 @@ def study_bytes(config: dict) -> StudyBytes:
         SERIES_CHANNEL_BYTES.get(name, SERIES_VALUE_BYTES) for name in stored_channels(config["sobol"])
     )
     series = _sobol_runs(config) * points * per_point
-    n_figures = FIGURES_PER_STUDY + (FIGURES_PER_TIRE + (points > 0)) * len(config["tire_models"])
+    n_figures = FIGURES_PER_STUDY + OAT_FIGURES * (len(oat_speeds(config["oat"])) - 1)
+    n_figures += (FIGURES_PER_TIRE + (points > 0)) * len(config["tire_models"])
     n_figures += RIDE_FIGURES if config["ride"].get("classes") else 0
     figures = n_figures * FIGURE_BYTES * (config["figures"]["dpi"] / FIGURE_DPI) ** 2 + FIXED_BYTES
     return StudyBytes(series, _table_values(config, points) * TABLE_VALUE_BYTES, figures)

@@ -47,7 +47,7 @@ LOGS = f"logs/{STUDY}"
 BENCH = f"{R}/benchmarks"
 SPEEDS = [qvm.study.layout.speed_label(v) for v in config["speeds_kmh"]]
 TIRES = config["tire_models"]
-OAT_SPEED = config["oat"]["speed_kmh"]
+OAT_SPEEDS = qvm.study.layout.oat_speeds(config["oat"])
 
 
 def each_tire(pattern):
@@ -103,6 +103,18 @@ def figure(key):
     return f"{R}/figures/{PAPER_FIGURES[key]}.png"
 
 
+OAT_KEYS = ("fig12", "fig13", "fig14")
+
+
+def oat_figures_more():
+    """Figs 12-14 at each oat.speed_kmh after the first (the first keeps the paper's names)."""
+    return [
+        f"{R}/figures/{qvm.study.layout.oat_figure_name(PAPER_FIGURES[key], speed, OAT_SPEEDS)}.png"
+        for speed in OAT_SPEEDS[1:]
+        for key in OAT_KEYS
+    ]
+
+
 def all_outputs():
     return [
         f"{R}/verification/sine.parquet",
@@ -120,6 +132,7 @@ def all_outputs():
             chunk=CHUNKS,
         ),
         [figure(key) for key in PAPER_FIGURES],
+        oat_figures_more(),
         f"{R}/figures/speeds_tire_models.png",
         expand(f"{R}/figures/sobol_indices_{{tire}}.png", tire=TIRES),
         expand(f"{R}/figures/sobol_s2_{{tire}}.png", tire=TIRES),

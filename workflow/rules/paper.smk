@@ -25,7 +25,7 @@ rule paper:
     params:
         verification=config["verification"],
         speeds=[float(speed) for speed in SPEEDS],
-        oat_speed=OAT_SPEED,
+        oat_speeds=OAT_SPEEDS,
         road=config["road"],
         simulation=config["simulation"],
         tire_models=TIRES,

@@ -38,6 +38,11 @@ rule paper_figures:
         fig14=report(
             figure("fig14"), caption="../report/fig14.rst", category="3 One at a time"
         ),
+        # Figs 12-14 at the other speeds of oat.speed_kmh, speed by speed
+        oat_more=[
+            report(path, caption="../report/oat_speeds.rst", category="3 One at a time")
+            for path in oat_figures_more()
+        ],
     log:
         f"{LOGS}/paper_figures.log",
     conda:
@@ -49,7 +54,7 @@ rule paper_figures:
         vehicle=config["vehicle"],
         vehicle_data=vehicle_part("parameters"),
         speeds=SPEEDS,
-        oat_speed=OAT_SPEED,
+        oat_speeds=OAT_SPEEDS,
     script:
         f"{SCRIPTS}/paper_figures.py"
 

@@ -12,5 +12,5 @@ simulation = params.simulation
 run_verification(vehicle, params.verification, simulation["dt"], out.verification, parts[0])
 for speed, series, metrics in zip(params.speeds, out.speeds, parts[1:-1], strict=True):
     run_speed(vehicle, params.road, speed, simulation, params.tire_models, series, metrics)
-run_oat(vehicle, params.road, params.oat_speed, simulation, out.oat, parts[-1])
+run_oat(vehicle, params.road, params.oat_speeds, simulation, out.oat, parts[-1])
 gather_metrics(parts, out.metrics)

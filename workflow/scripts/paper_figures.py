@@ -24,6 +24,9 @@ draw_speed_figures(
     dpi=params.dpi,
     road=None if road_type(road) == "bumps" else road_label(road),  # the paper's title on its bumps
 )
-draw_oat_figures(
-    inp.oat, params.oat_speed, {key: out[key] for key in ("fig12", "fig13", "fig14")}, dpi=params.dpi
-)
+# Figs 12-14 per speed of oat.speed_kmh: the first speed under the paper's names, then the others
+# in oat_more, three a speed
+more = list(out.oat_more)
+keys = ("fig12", "fig13", "fig14")
+paths = {key: [out[key], *more[k :: len(keys)]] for k, key in enumerate(keys)}
+draw_oat_figures(inp.oat, params.oat_speeds, paths, dpi=params.dpi)
