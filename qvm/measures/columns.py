@@ -16,6 +16,8 @@ __all__ = [
     "PAPER_TYRE",
     "TIRE_ORDER",
     "format_metric",
+    "format_quantity",
+    "with_unit",
     "tire_order",
     "CHANNEL_UNITS",
     "METRIC_UNITS",
@@ -118,6 +120,9 @@ METRIC_FORMATS = {
     "max_travel": ".4f",
     "contact_loss_s": ".3f",
     "contact_loss_events": ".0f",
+    "max_compression": ".4f",
+    "max_extension": ".4f",
+    "peak_dlc": ".3f",
     "rms_weighted_body_acc": ".3f",
     "vdv": ".3f",
     "mtvv": ".3f",
@@ -134,6 +139,17 @@ def format_metric(metric: str, value) -> str:
     """``value`` of ``metric`` in the one format the summary uses for it (no unit)."""
     text = format(float(value), METRIC_FORMATS.get(metric, ".4g"))
     return text.lstrip("-") if float(text) == 0 else text  # no "-0"
+
+
+def with_unit(text: str, unit: str) -> str:
+    """A number's text followed by its unit, "0.05 m"; the bare number for the unit "1" of a count
+    or a ratio (never "2 1")."""
+    return text if unit in ("1", "") else f"{text} {unit}"
+
+
+def format_quantity(metric: str, value) -> str:
+    """``value`` of ``metric`` in its format with its unit (:func:`format_metric`, :func:`with_unit`)."""
+    return with_unit(format_metric(metric, value), ALL_METRIC_UNITS.get(metric, ""))
 
 
 def tire_order(tires) -> list[str]:

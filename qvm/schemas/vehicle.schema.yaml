@@ -9,7 +9,8 @@ description: >-
   velocities, zero at zero velocity and dissipative (F v >= 0); distributions only with ranges, a
   normal distribution's mean at least 6 standard deviations above 0, a truncated normal's
   lower < mean < upper, every distribution's support containing the reference; each parameter in
-  at most one group, a group name no parameter's name, at least two groups; magnitudes outside the
+  at most one group, a group name no parameter's name, at least two groups; the stroke's bump-stop gap
+  below its total; magnitudes outside the
   plausible band of a road vehicle (a unit slip) warn.
 type: object
 additionalProperties: false
@@ -79,6 +80,29 @@ properties:
       uniqueItems: true
       items: {enum: [k_s, c_d, k_t, m_s, m_u]}
       description: The parameters of one group.
+  stroke:
+    type: [object, "null"]
+    default: null
+    additionalProperties: false
+    required: [total]
+    description: >-
+      The suspension travel available, for reporting travel as a share of it (summary.md, the ride
+      summary); it does not change the model (an end stop that acts is suspension.bump_stop or
+      rebound_stop). Null or absent: no stroke, travel is reported in metres only.
+    properties:
+      total:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 2
+        description: Full suspension stroke, from full rebound to bump-stop contact [m].
+      bump_stop_gap:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 2
+        description: >-
+          Compression from static equilibrium to bump-stop contact [m], less than total; the rest,
+          total - bump_stop_gap, is the extension to full rebound. Absent: suspension.bump_stop.gap
+          when the file has a bump stop, else total / 2 (static equilibrium at mid-stroke).
   suspension:
     type: [object, "null"]
     default: null

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from qvm.measures.columns import ALL_METRIC_UNITS as UNITS
-from qvm.measures.columns import format_metric, tire_order
+from qvm.measures.columns import format_quantity, tire_order
 
 __all__ = ["DEGENERATE_MODAL_FRACTION", "DEGENERATE_TIE", "degenerate_metrics", "flagged_cases"]
 
@@ -74,7 +74,7 @@ def degenerate_metrics(sobol_metrics: pd.DataFrame, metrics=None) -> pd.DataFram
                 degenerate = fraction >= DEGENERATE_MODAL_FRACTION
                 # "100.0 %" only when every run is at that value
                 share = "every run" if fraction == 1 else f"{min(100 * fraction, 99.9):.1f} % of runs"
-                value = f"{format_metric(metric, mode)} {UNITS[metric]}"
+                value = format_quantity(metric, mode)
                 rows.append(
                     {
                         "tire": tire,

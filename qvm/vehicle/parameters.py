@@ -46,6 +46,7 @@ __all__ = [
     "Damper",
     "Distribution",
     "Stop",
+    "Stroke",
     "Suspension",
     "Vehicle",
     "VehicleSpec",
@@ -246,6 +247,35 @@ class Suspension:
 
 
 @dataclass(frozen=True)
+class Stroke:
+    """The suspension travel available from static equilibrium, in each direction.
+
+    Attributes
+    ----------
+    compression : float
+        Compression z_u - z_s from static equilibrium to bump-stop contact (the bump-stop gap). [m]
+    extension : float
+        Extension z_s - z_u from static equilibrium to full rebound. [m]
+    """
+
+    compression: float
+    extension: float
+
+    @property
+    def total(self) -> float:
+        """Full stroke, full rebound to bump-stop contact. [m]"""
+        return self.compression + self.extension
+
+    def used(self, max_compression, max_extension):
+        """Share of the stroke a run uses [1]: the larger of max_compression / compression and
+        max_extension / extension (1 or more: the travel reaches a limit). Arrays broadcast."""
+        return np.maximum(
+            np.asarray(max_compression, dtype=float) / self.compression,
+            np.asarray(max_extension, dtype=float) / self.extension,
+        )
+
+
+@dataclass(frozen=True)
 class VehicleSpec:
     """A vehicle file: a name, the reference parameters and the range of each parameter.
 
@@ -268,6 +298,8 @@ class VehicleSpec:
     groups : dict of str to tuple of str
         The file's parameter groups (Sobol indices per group); a parameter in none is a group of
         its own (:meth:`group_names`).
+    stroke : Stroke or None
+        The suspension travel available (the file's ``stroke`` key), for reporting only.
     """
 
     name: str
@@ -278,6 +310,7 @@ class VehicleSpec:
     suspension: Suspension = field(default_factory=Suspension)
     distributions: dict[str, Distribution] = field(default_factory=dict)
     groups: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    stroke: Stroke | None = None
 
     @property
     def bounds(self) -> np.ndarray:
@@ -329,11 +362,12 @@ def vehicle_from_mapping(data, where="vehicle") -> VehicleSpec:
 
     The layout, types, units and bounds are those of ``qvm/schemas/vehicle.schema.yaml``
     (``name`` and the five :data:`PARAMETER_NAMES` under ``parameters``, each positive and
-    finite, optionally ``source``, ``ranges``, ``distributions``, ``groups`` and ``suspension``).
+    finite, optionally ``source``, ``ranges``, ``distributions``, ``groups``, ``suspension`` and
+    ``stroke``).
     Checked here besides, as a schema cannot say it: each range ``[lower, upper]`` strictly
     increasing and containing its reference, the rules of the distributions
-    (:func:`_distributions`) and groups (:func:`_groups`), and the damper curve's
-    (:func:`_damper_curve`).
+    (:func:`_distributions`) and groups (:func:`_groups`), the damper curve's
+    (:func:`_damper_curve`), and the stroke's bump-stop gap below its total (:func:`_stroke`).
 
     A value outside :data:`PLAUSIBLE_RANGES` (a stiffness in kN/m, a mass in grams) is kept
     but warned about with a :class:`PlausibilityWarning` that names the likely unit.
@@ -367,7 +401,28 @@ def vehicle_from_mapping(data, where="vehicle") -> VehicleSpec:
         suspension=_suspension(data["suspension"], vehicle, where),
         distributions=_distributions(data["distributions"], vehicle, ranges, where),
         groups=_groups(data["groups"], where),
+        stroke=_stroke(data["stroke"], data["suspension"], where),
     )
+
+
+def _stroke(raw, suspension, where) -> Stroke | None:
+    """The schema-valid ``stroke`` key: the bump-stop gap below the total stroke."""
+    if raw is None:
+        return None
+    total = float(raw["total"])
+    stop = (suspension or {}).get("bump_stop")
+    if "bump_stop_gap" in raw:
+        gap, key = float(raw["bump_stop_gap"]), "stroke.bump_stop_gap"
+    elif stop is not None and stop["gap"] > 0:
+        gap, key = float(stop["gap"]), "suspension.bump_stop.gap"
+    else:
+        return Stroke(total / 2, total / 2)
+    if not gap < total:
+        raise VehicleFileError(
+            f"{where}: '{key}' = {gap:g} m must be less than 'stroke.total' = {total:g} m (the rest is the "
+            f"extension to full rebound); expected a gap below {total:g} m"
+        )
+    return Stroke(gap, total - gap)
 
 
 # A normal distribution of a positive parameter must keep its draws positive: at 6 standard
