@@ -20,6 +20,7 @@ from qvm.measures.columns import ALL_METRIC_UNITS as UNITS
 from qvm.measures.columns import format_metric, tire_order
 from qvm.report.optimize import optimize_context
 from qvm.sensitivity.degenerate import DEGENERATE_MODAL_FRACTION, degenerate_metrics, flagged_cases
+from qvm.sensitivity.direction import oat_changes, trend_effects
 from qvm.sensitivity.exceedance import exceedance_rows
 from qvm.sensitivity.morris import morris_rankings
 from qvm.store import atomic_path, read_table
@@ -139,29 +140,138 @@ def _side_by_side(speeds_all: pd.DataFrame, tires) -> dict | None:
     }
 
 
-def _liftoff_rows(sobol_metrics: pd.DataFrame) -> list[dict]:
-    """Share of the Sobol runs whose tyre leaves the road, and for how long, per tyre and speed."""
+def _liftoff_rows(sobol_metrics: pd.DataFrame, stroke=None) -> list[dict]:
+    """Share of the Sobol runs whose tyre leaves the road, and for how long, per tyre and speed;
+    with ``stroke`` (:class:`qvm.vehicle.parameters.Stroke`) also the share of the runs that use
+    the whole stroke (``stroke_percent``) and the largest share used (``stroke_max``) [1]."""
     rows = []
     for tire in tire_order(sobol_metrics["tire"]):
         for speed, g in sobol_metrics[sobol_metrics["tire"] == tire].groupby("speed_kmh"):
             off = g["contact_loss_s"]
-            rows.append(
-                {
-                    "tire": tire,
-                    "speed_kmh": speed,
-                    "percent": (off > 0).mean() * 100,
-                    "runs": len(g),
-                    "mean": off.mean(),
-                    "max": off.max(),
-                }
-            )
+            row = {
+                "tire": tire,
+                "speed_kmh": speed,
+                "percent": (off > 0).mean() * 100,
+                "runs": len(g),
+                "mean": off.mean(),
+                "max": off.max(),
+            }
+            if stroke is not None:
+                used = stroke.used(g["max_compression"], g["max_extension"])
+                row |= {"stroke_percent": (used >= 1).mean() * 100, "stroke_max": float(used.max())}
+            rows.append(row)
     return rows
 
 
-def _rankings(indices: pd.DataFrame, flagged: dict, moment_free: pd.DataFrame | None = None) -> list[dict]:
+# the responses an engineer reads first, per tyre model and speed (the headline table)
+HEADLINE = ("peak_body_acc", "peak_tire_force", "peak_dlc", "max_travel", "contact_loss_s")
+
+
+def _headline(speeds_all: pd.DataFrame, tires, stroke=None) -> list[dict]:
+    """The reference vehicle's headline responses, one row per tyre model and speed, formatted;
+    with ``stroke``, the share of it used (``stroke``, e.g. "62 %")."""
+    rows = []
+    for tire in tires:
+        for r in speeds_all[speeds_all["tire"] == tire].sort_values("speed_kmh").to_dict("records"):
+            cells = {m: format_metric(m, r[m]) for m in HEADLINE if m in r}
+            if stroke is not None:
+                used = float(stroke.used(r["max_compression"], r["max_extension"]))
+                cells["stroke"] = f"{100 * used:.0f} %" + (" (all of it)" if used >= 1 else "")
+            rows.append({"tire": tire, "speed_kmh": r["speed_kmh"], "cells": cells})
+    return rows
+
+
+def _effect_text(effect, metric) -> str:
+    """A signed effect over a full range in the metric's format, with its sign: "+1.23", "-0.40"."""
+    if not math.isfinite(effect):
+        return ""
+    text = format_metric(metric, effect)
+    return text if text.startswith("-") else f"+{text}"
+
+
+TOP_PARAMETERS = 3  # parameters per case in the summary's first ranking
+
+
+def _top_table(rankings: list[dict]) -> list[dict]:
+    """Per tyre model, one row a metric, one cell a speed: its top parameters by ST (or by delta
+    for a degenerate case) with their signed effect over the full range."""
+    tables = {}
+    for metric in rankings:
+        for case in metric["cases"]:
+            if case["order"]:
+                cell = ", ".join(
+                    f"{r['parameter']} {r['ST']:.2f} ({_effect_text(r['effect'], metric['name']) or 'n/a'})"
+                    for r in case["order"][:TOP_PARAMETERS]
+                )
+            elif case["by_delta"]:
+                cell = "by delta: " + ", ".join(
+                    f"{r['parameter']} {r['delta']:.2f} ({_effect_text(r['effect'], metric['name']) or 'n/a'})"
+                    for r in case["by_delta"][:TOP_PARAMETERS]
+                )
+            elif case["degenerate"]:
+                cell = f"not ranked: {case['degenerate']}"
+            else:
+                cell = "does not vary"
+            table = tables.setdefault(case["tire"], {"tire": case["tire"], "speeds": [], "rows": {}})
+            if case["speed_kmh"] not in table["speeds"]:
+                table["speeds"].append(case["speed_kmh"])
+            row = table["rows"].setdefault(
+                metric["name"], {"metric": metric["name"], "unit": metric["unit"], "cells": {}}
+            )
+            row["cells"][case["speed_kmh"]] = cell
+    return [
+        {"tire": t["tire"], "speeds": sorted(t["speeds"]), "rows": list(t["rows"].values())}
+        for t in tables.values()
+    ]
+
+
+OAT_METRICS = ("peak_body_acc", "peak_tire_force", "peak_dlc", "max_travel", "contact_loss_s")
+
+
+def _oat_tables(metrics: pd.DataFrame, stroke=None) -> list[dict]:
+    """Per one-at-a-time speed, each parameter's change of the headline metrics at its lower and
+    upper limit, formatted signed (:func:`qvm.sensitivity.direction.oat_changes`)."""
+    oat = metrics[metrics["case"] == "oat"]
+    if oat.empty:
+        return []
+    names = [m for m in OAT_METRICS if m in oat]
+    changes = oat_changes(oat, names)
+    tables = []
+    for speed, g in changes.groupby("speed_kmh"):
+        rows = []
+        for name, p in g.groupby("parameter", sort=False):
+            p = p.set_index("metric")
+            rows.append(
+                {
+                    "parameter": name,
+                    "lower_value": p["lower_value"].iloc[0],
+                    "upper_value": p["upper_value"].iloc[0],
+                    "unit": PARAMETER_UNITS[name],
+                    "cells": [
+                        f"{_effect_text(p.loc[m, 'lower'], m)} / {_effect_text(p.loc[m, 'upper'], m)}"
+                        for m in names
+                    ],
+                }
+            )
+        reference = [format_metric(m, g[g["metric"] == m]["reference"].iloc[0]) for m in names]
+        tables.append({"speed_kmh": speed, "rows": rows, "reference": reference})
+    return [{"metrics": [(m, UNITS[m]) for m in names], "tables": tables}]
+
+
+def _rankings(
+    indices: pd.DataFrame, flagged: dict, moment_free: pd.DataFrame | None = None, effects: dict | None = None
+) -> list[dict]:
     """Per metric, the parameters of each (tyre, speed) by descending ST; a degenerate case gets
     its reason instead and, with ``moment_free`` (``sobol/indices_moment_free.parquet``), its
-    parameters by descending delta (``by_delta``); an undefined one (ST all NaN) neither."""
+    parameters by descending delta (``by_delta``); an undefined one (ST all NaN) neither. Each
+    parameter's row carries ``effect``, its signed change of the metric over its full range
+    (``effects``, by (tire, speed_kmh, metric, parameter): :func:`qvm.sensitivity.direction.trend_effects`;
+    NaN where there is none, e.g. for a group)."""
+    effects = effects or {}
+
+    def signed(records, tire, speed, metric):
+        return [r | {"effect": effects.get((tire, speed, metric, r["parameter"]), math.nan)} for r in records]
+
     out = []
     for metric, group in indices.groupby("metric", sort=False):
         cases = []
@@ -184,9 +294,9 @@ def _rankings(indices: pd.DataFrame, flagged: dict, moment_free: pd.DataFrame | 
                     {
                         "tire": tire,
                         "speed_kmh": speed,
-                        "order": order,
+                        "order": signed(order, tire, speed, metric),
                         "degenerate": reason,
-                        "by_delta": by_delta,
+                        "by_delta": signed(by_delta, tire, speed, metric),
                     }
                 )
         out.append({"name": metric, "unit": UNITS[metric], "cases": cases})
@@ -234,6 +344,42 @@ def _convergence(conv: pd.DataFrame, flagged: dict) -> dict:
                 | {"status": status}
             )
     return {"n_base": n_full, "rows": rows}
+
+
+def _convergence_by_metric(
+    convergence: dict, decision: list[dict], indices: pd.DataFrame, flagged: dict
+) -> list[dict]:
+    """One row a metric of :func:`_convergence`'s rows: cases not converged of those ranked, the
+    largest ST change from N/2 to N, the widest ST half-width and where, the index rows (S1 or ST)
+    whose half-width is above CI_FLAG, and the N of :func:`decision_grade_n`."""
+    needed = {r["metric"]: r for r in decision}
+    ranked = indices[_reasons(indices, flagged) == ""]
+    rows = []
+    for metric in dict.fromkeys(r["metric"] for r in convergence["rows"]):
+        cases = [
+            r
+            for r in convergence["rows"]
+            if r["metric"] == metric and not r["status"].startswith("degenerate")
+        ]
+        if not cases:
+            continue
+        widest = max(cases, key=lambda r: r["width"])
+        mine = ranked[ranked["metric"] == metric]
+        wide = int(((mine["S1_conf"] > CI_FLAG) | (mine["ST_conf"] > CI_FLAG)).sum())
+        rows.append(
+            {
+                "metric": metric,
+                "not_converged": sum(r["status"] == "not converged" for r in cases),
+                "cases": len(cases),
+                "change": max(r["change"] for r in cases),
+                "width": widest["width"],
+                "where": f"{widest['tire']} tyre, {widest['speed_kmh']:g} km/h",
+                "wide": wide,
+                "rows": len(mine),
+                "n_base": needed[metric]["n_base"] if metric in needed else None,
+            }
+        )
+    return rows
 
 
 def time_convergence(aggregated: pd.DataFrame, n_base: int, threshold=CI_FLAG) -> pd.DataFrame:
@@ -331,6 +477,7 @@ def write_summary(
     exceedance_path=None,
     exceedance_indices_path=None,
     road="the bumps",
+    samples_path=None,
 ):
     """A short human-readable summary of the study (Markdown, ``templates/summary.md.j2``).
 
@@ -347,7 +494,14 @@ def write_summary(
     parameters' distributions (the vehicle file's, or uniform over the ranges) and groups; with
     ``distributions_path``, each metric's distribution over the design's A and B runs
     (``sobol/distributions.parquet``); with ``aggregated_path``, whether N was enough for the
-    time-resolved indices (:func:`time_convergence`).
+    time-resolved indices (:func:`time_convergence`). With ``samples_path``
+    (``sobol/samples.parquet``) every ranking gives each parameter's signed change of the metric
+    over its full range (:func:`qvm.sensitivity.direction.trend_effects`); the one-at-a-time runs
+    of ``metrics_path`` give the changes at each limit, speed by speed. A vehicle file with a
+    ``stroke`` adds the share of it used by the reference vehicle and the Sobol runs that use it all.
+
+    The summary leads with what an engineer decides from (headline responses, the ranking with
+    directions, lift-off and stroke, the N needed) and follows with the detail.
     """
     spec = load_vehicle(vehicle_path)
     metrics = read_table(metrics_path)
@@ -361,11 +515,24 @@ def write_summary(
         degenerate = degenerate_metrics(sobol_metrics, list(dict.fromkeys(indices["metric"])))
     flagged = flagged_cases(degenerate)
     moment_free = read_table(moment_free_path) if moment_free_path is not None else None
-    rankings = _rankings(indices, flagged, moment_free)
+    effects = {}
+    if samples_path is not None and sobol_metrics is not None and spec.ranges:
+        names = [m for m in dict.fromkeys(indices["metric"]) if m in sobol_metrics]
+        table = trend_effects(sobol_metrics, read_table(samples_path), spec.ranges, names)
+        effects = {
+            (r.tire, r.speed_kmh, r.metric, r.parameter): r.effect for r in table.itertuples(index=False)
+        }
+    rankings = _rankings(indices, flagged, moment_free, effects)
     convergence = read_table(convergence_path) if convergence_path is not None else None
     wide = indices[
         (_reasons(indices, flagged) == "") & ((indices["S1_conf"] > CI_FLAG) | (indices["ST_conf"] > CI_FLAG))
     ]
+    decision = (
+        decision_grade_n(indices, int(convergence["n_base"].max()), degenerate).to_dict("records")
+        if convergence is not None
+        else []
+    )
+    converged = _convergence(convergence, flagged) if convergence is not None else None
     render_template(
         "summary.md.j2",
         out_path,
@@ -381,17 +548,22 @@ def write_summary(
         ],
         speed_tables=_speed_tables(speeds_all, tires),
         side_by_side=_side_by_side(speeds_all, tires),
-        liftoff=_liftoff_rows(sobol_metrics) if sobol_metrics is not None else [],
+        liftoff=_liftoff_rows(sobol_metrics, spec.stroke) if sobol_metrics is not None else [],
+        stroke=spec.stroke,
+        headline=_headline(speeds_all, tires, spec.stroke),
+        headline_metrics=[(m, UNITS[m]) for m in HEADLINE if m in speeds_all],
+        top=_top_table(rankings),
+        directions=bool(effects),
+        oat=_oat_tables(metrics),
         degenerate=[] if degenerate is None else degenerate[degenerate["degenerate"]].to_dict("records"),
         modal_fraction=DEGENERATE_MODAL_FRACTION,
         rankings=rankings,
         changes=_ranking_changes(rankings, tire_order(indices["tire"])),
-        convergence=_convergence(convergence, flagged) if convergence is not None else None,
-        decision=(
-            decision_grade_n(indices, int(convergence["n_base"].max()), degenerate).to_dict("records")
-            if convergence is not None
-            else []
+        convergence=converged,
+        convergence_by_metric=(
+            _convergence_by_metric(converged, decision, indices, flagged) if converged is not None else []
         ),
+        decision=decision,
         wide=wide.to_dict("records"),
         inputs=_parameter_distributions(spec),
         outputs=_output_distributions(read_table(distributions_path)) if distributions_path else [],

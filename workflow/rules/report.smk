@@ -111,6 +111,7 @@ rule summary:
         indices=f"{R}/sobol/indices.parquet",
         s2=f"{R}/sobol/indices_s2.parquet",
         sobol_metrics=f"{R}/sobol/metrics.parquet",
+        samples=f"{R}/sobol/samples.parquet",
         convergence=f"{R}/sobol/convergence.parquet",
         distributions=f"{R}/sobol/distributions.parquet",
         # the time-resolved indices of each tyre model (sobol_series_indices), stacked here

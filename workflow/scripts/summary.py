@@ -28,4 +28,5 @@ write_summary(
     exceedance_path=inp.exceedance or None,  # unless sobol.exceedance
     exceedance_indices_path=inp.exceedance_indices or None,
     road=road_label(snakemake.config["road"]),  # noqa: F821
+    samples_path=inp.samples,
 )
