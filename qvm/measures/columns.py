@@ -17,6 +17,7 @@ __all__ = [
     "TIRE_ORDER",
     "format_metric",
     "format_quantity",
+    "HEADLINE_METRICS",
     "with_unit",
     "tire_order",
     "CHANNEL_UNITS",
@@ -111,6 +112,8 @@ STATIONARY_METRIC_NAMES = (
     "rms_travel",
 )
 
+# the responses an engineer reads first (summary.md's headline table, qvm runs compare)
+HEADLINE_METRICS = ("peak_body_acc", "peak_tire_force", "peak_dlc", "max_travel", "contact_loss_s")
 # One format per metric wherever the summary prints it (units: qvm.measures.columns.ALL_METRIC_UNITS)
 METRIC_FORMATS = {
     "peak_body_acc": ".3f",

@@ -136,6 +136,38 @@ def _oat_rows(oat: pd.DataFrame, metrics) -> list[dict]:
     return rows
 
 
+def _stroke_rows(stroke, time_domain: pd.DataFrame, simulated: pd.DataFrame | None) -> list[dict]:
+    """Per class, speed and tyre model: the share of the stroke the reference vehicle uses in the
+    time domain, 3 RMS travel over the smaller of the two directions' travel (the linear model's
+    stationary spectral value: a Gaussian travel passes it 0.27 % of the time), and, with the
+    time-domain Sobol runs (``simulated``), the share of those runs that use the whole stroke [%]."""
+    if stroke is None:
+        return []
+    rows = []
+    for r in time_domain.to_dict("records"):
+        row = {
+            "road": r["road"],
+            "speed_kmh": r["speed_kmh"],
+            "tire": r["tire"],
+            "used": 100 * float(stroke.used(r["max_compression"], r["max_extension"])),
+            "three_sigma": 100 * 3 * r["rms_travel_spectral"] / min(stroke.compression, stroke.extension)
+            if "rms_travel_spectral" in r
+            else float("nan"),
+            "runs": None,
+        }
+        if simulated is not None and not simulated.empty and "max_compression" in simulated:
+            g = simulated[
+                (simulated["road"] == r["road"])
+                & (simulated["speed_kmh"] == r["speed_kmh"])
+                & (simulated["tire"] == r["tire"])
+            ]
+            if len(g):
+                row["runs"] = 100 * float((stroke.used(g["max_compression"], g["max_extension"]) >= 1).mean())
+                row["n"] = len(g)
+        rows.append(row)
+    return rows
+
+
 def _order(group: pd.DataFrame, keep) -> list[str]:
     """The parameters of ``keep`` by decreasing ST."""
     order = group.sort_values("ST", ascending=False, kind="stable")["parameter"]
@@ -335,7 +367,10 @@ def write_ride_summary(
         read_table(time_domain_path),
     )
     descriptions = {**METRIC_DESCRIPTIONS, **RIDE_METRIC_DESCRIPTIONS}
+    time_domain = read_table(time_domain_path)
     context = dict(
+        stroke=spec.stroke,
+        stroke_rows=_stroke_rows(spec.stroke, time_domain, simulated),
         name=spec.name,
         ride=ride,
         settle=float(settling_time(spec.parameters)[0]),
@@ -343,7 +378,7 @@ def write_ride_summary(
         oat=_oat_rows(read_table(oat_path), metrics),
         oat_road=read_table(oat_path)["road"].iloc[0],
         metrics=metrics,
-        time_domain=_time_domain_rows(read_table(time_domain_path), metrics),
+        time_domain=_time_domain_rows(time_domain, metrics),
         rankings=_rankings(indices[indices["tire"] == "linear"]),
         st_floor=ST_FLOOR,
         sobol_td=sobol_td,

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from qvm.measures.columns import ALL_METRIC_UNITS as UNITS
-from qvm.measures.columns import format_metric, tire_order
+from qvm.measures.columns import HEADLINE_METRICS, format_metric, tire_order
 from qvm.report.optimize import optimize_context
 from qvm.sensitivity.degenerate import DEGENERATE_MODAL_FRACTION, degenerate_metrics, flagged_cases
 from qvm.sensitivity.direction import oat_changes, trend_effects
@@ -55,6 +55,10 @@ def _templates() -> jinja2.Environment:
         autoescape=False,  # Markdown, and HTML tables that pandas has already escaped
     )
     environment.filters["metric"] = lambda value, metric: format_metric(metric, value)
+    # " (+1.23)": a signed effect in the metric's format, or nothing where there is none
+    environment.globals["signed"] = lambda effect, metric: (
+        f" ({_effect_text(effect, metric)})" if _effect_text(effect, metric) else ""
+    )
     return environment
 
 
@@ -163,8 +167,7 @@ def _liftoff_rows(sobol_metrics: pd.DataFrame, stroke=None) -> list[dict]:
     return rows
 
 
-# the responses an engineer reads first, per tyre model and speed (the headline table)
-HEADLINE = ("peak_body_acc", "peak_tire_force", "peak_dlc", "max_travel", "contact_loss_s")
+HEADLINE = HEADLINE_METRICS  # per tyre model and speed, the summary's first table
 
 
 def _headline(speeds_all: pd.DataFrame, tires, stroke=None) -> list[dict]:
@@ -225,7 +228,7 @@ def _top_table(rankings: list[dict]) -> list[dict]:
     ]
 
 
-OAT_METRICS = ("peak_body_acc", "peak_tire_force", "peak_dlc", "max_travel", "contact_loss_s")
+OAT_METRICS = HEADLINE_METRICS
 
 
 def _oat_tables(metrics: pd.DataFrame, stroke=None) -> list[dict]:
@@ -554,6 +557,7 @@ def write_summary(
         headline_metrics=[(m, UNITS[m]) for m in HEADLINE if m in speeds_all],
         top=_top_table(rankings),
         directions=bool(effects),
+        top_n=TOP_PARAMETERS,
         oat=_oat_tables(metrics),
         degenerate=[] if degenerate is None else degenerate[degenerate["degenerate"]].to_dict("records"),
         modal_fraction=DEGENERATE_MODAL_FRACTION,

@@ -13,13 +13,20 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from qvm.measures.columns import ALL_METRIC_UNITS
+from qvm.measures.columns import ALL_METRIC_UNITS, HEADLINE_METRICS, format_metric, tire_order, with_unit
 from qvm.runs.common import file_sha256, format_table
 from qvm.runs.registry import effective_status, resolve_run
 from qvm.sensitivity.degenerate import degenerate_metrics
 from qvm.vehicle.parameters import PARAMETER_NAMES
 
-__all__ = ["flat_differences", "Comparison", "compare_runs", "format_comparison", "comparison_figure"]
+__all__ = [
+    "flat_differences",
+    "Comparison",
+    "compare_runs",
+    "format_comparison",
+    "headline_side_by_side",
+    "comparison_figure",
+]
 
 _MISSING = "(absent)"
 _INDEX_COLUMNS = [
@@ -246,9 +253,28 @@ def _metric_changes(metrics: pd.DataFrame) -> list[str]:
     moved = moved[moved["change"] != 0]
     moved = moved.reindex(moved["relative"].abs().sort_values(ascending=False, kind="stable").index)
     return [
-        f"{_case_label(r.tire, r.metric, r.speed_kmh)}: {r.A:.4g} -> {r.B:.4g} {r.unit} ({100 * r.relative:+.1f} %)"
+        f"{_case_label(r.tire, r.metric, r.speed_kmh)}: {r.A:.4g} -> {with_unit(f'{r.B:.4g}', r.unit)} "
+        f"({100 * r.relative:+.1f} %)"
         for r in moved.head(HEADER_ROWS).itertuples(index=False)
     ]
+
+
+def headline_side_by_side(metrics: pd.DataFrame) -> pd.DataFrame:
+    """The headline responses of A and B side by side (:data:`qvm.measures.columns.HEADLINE_METRICS`):
+    one row per tyre model and speed, a column "<metric> [unit] A" and one "... B" per metric,
+    each in the summary's format; empty when neither run has them. peak_dlc is the measure to
+    compare vehicles of different mass (peak_tire_force is in newtons)."""
+    present = [m for m in HEADLINE_METRICS if m in set(metrics["metric"])]
+    rows = {}
+    for r in metrics[metrics["metric"].isin(present)].itertuples(index=False):
+        row = rows.setdefault((r.tire, r.speed_kmh), {"tire": r.tire, "speed_kmh": f"{r.speed_kmh:g}"})
+        for label, value in (("A", r.A), ("B", r.B)):
+            row[f"{r.metric} [{r.unit}] {label}"] = (
+                format_metric(r.metric, value) if np.isfinite(value) else "-"
+            )
+    columns = ["tire", "speed_kmh", *(f"{m} [{ALL_METRIC_UNITS[m]}] {x}" for m in present for x in "AB")]
+    order = sorted(rows, key=lambda key: (tire_order([k[0] for k in rows]).index(key[0]), key[1]))
+    return pd.DataFrame([rows[key] for key in order], columns=columns).fillna("-")
 
 
 def _index_changes(indices: pd.DataFrame) -> list[str]:
@@ -315,6 +341,13 @@ def format_comparison(comparison: Comparison) -> str:
             f"config {m.get('config_sha256', '')[:12]}  vehicle {name}"
         )
     lines.append("")
+    headline = headline_side_by_side(comparison.metrics)
+    if not headline.empty:
+        lines += [
+            "headline responses, reference vehicle over the bumps (A, B)",
+            _indent(format_table(headline)),
+            "",
+        ]
     lines += _header(comparison)
     lines += _differences_block("config", comparison.config)
     lines += _differences_block("vehicle", comparison.vehicle)

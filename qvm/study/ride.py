@@ -43,8 +43,16 @@ RIDE_CHUNK_MB_PER_RUN = 0.009  # [MB] per run held: the solver's per-run arrays,
 # road, which the linear model has no counterpart of
 SOBOL_TIME_DOMAIN_EXTRA = ("contact_loss_s",)
 
-# the solver's metrics a time-domain row keeps: the ride metrics and the contact measures
-TIME_DOMAIN_METRICS = (*RIDE_METRIC_NAMES, "rms_body_acc", "contact_loss_s", "min_tire_force")
+# the solver's metrics a time-domain row keeps: the ride metrics, the contact measures and the
+# largest compression and extension (the stroke used, when the vehicle file states one)
+TIME_DOMAIN_METRICS = (
+    *RIDE_METRIC_NAMES,
+    "rms_body_acc",
+    "contact_loss_s",
+    "min_tire_force",
+    "max_compression",
+    "max_extension",
+)
 # units of every column the ride tables write that qvm.store.UNITS does not hold
 RIDE_UNITS = {
     **METRIC_UNITS,
