@@ -37,11 +37,17 @@ def test_channel_names_and_units_are_design_section_2():
 
 def test_metric_names_and_units():
     assert METRIC_NAMES[: len(DESIGN_METRICS)] == DESIGN_METRICS
-    assert METRIC_NAMES[len(DESIGN_METRICS) :] == ("contact_loss_s", "contact_loss_events")
+    assert METRIC_NAMES[len(DESIGN_METRICS) :] == (
+        "contact_loss_s", "contact_loss_events", "max_compression", "max_extension", "peak_dlc",
+    )  # fmt: skip
     assert METRIC_UNITS == {
         "peak_body_acc": "m/s^2", "rms_body_acc": "m/s^2", "peak_tire_force": "N",
         "min_tire_force": "N", "max_travel": "m", "contact_loss_s": "s", "contact_loss_events": "1",
+        "max_compression": "m", "max_extension": "m", "peak_dlc": "1",
     }  # fmt: skip
+    # the compiled loop accumulates all but the derived ones, in METRIC_NAMES order
+    assert outputs.ACCUMULATED_METRIC_NAMES == METRIC_NAMES[:-1]
+    assert outputs.N_METRICS == len(METRIC_NAMES) - 1
 
 
 @pytest.fixture
@@ -138,6 +144,36 @@ def test_peak_rms_and_travel_on_hand_made_arrays(table1):
     assert m["peak_tire_force"][0] == pytest.approx(0.002 * k_t, rel=1e-14)
     assert m["min_tire_force"][0] == pytest.approx(9.81 * (m_s + m_u) - 0.002 * k_t, rel=1e-14)
     assert m["max_travel"][0] == pytest.approx(0.03, rel=1e-14)
+    # travel z_s - z_u = z_s: most extension 0.02 m, most compression 0.03 m (z_s = -0.03)
+    assert m["max_extension"][0] == pytest.approx(0.02, rel=1e-14)
+    assert m["max_compression"][0] == pytest.approx(0.03, rel=1e-14)
+    assert m["peak_dlc"][0] == pytest.approx(0.002 * k_t / (9.81 * (m_s + m_u)), rel=1e-14)
+
+
+def test_signed_travel_is_zero_when_one_direction_is_never_reached(table1):
+    states = np.zeros((1, 4, 4))
+    states[0, :, 1] = [0.0, 0.01, 0.02, 0.005]  # only extension
+    m = metrics(table1, np.arange(4) * 0.1, np.zeros(4), states)
+    assert m["max_compression"][0] == 0.0
+    assert m["max_extension"][0] == pytest.approx(0.02, rel=1e-14)
+
+
+@pytest.mark.parametrize("tire", ["linear", "liftoff"])
+def test_solver_signed_travel_and_peak_dlc_match_the_array_metrics(tire):
+    """The compiled loop's max_compression, max_extension and peak_dlc against the array metrics
+    of its own full-rate states, for two vehicles of different mass."""
+    params = np.array([LAJQI2012.parameters.as_array(), LAJQI2012.parameters.as_array() * [3, 2, 4, 4, 3]])
+    result = simulate(params, paper_road(), 40, duration=6.0, tire=tire, keep_states=True)
+    from qvm.vehicle.model import force_model  # the lift-off tyre's force laws for the array twin
+
+    laws = None if tire == "linear" else force_model(None, tire)
+    ref = metrics(params, result.timepts, result.road, result.states, laws)
+    for name in ("max_compression", "max_extension", "peak_dlc", "max_travel"):
+        np.testing.assert_allclose(result.metrics[name], ref[name], rtol=1e-12, err_msg=name)
+    m = result.metrics
+    np.testing.assert_allclose(m["max_travel"], np.maximum(m["max_compression"], m["max_extension"]), rtol=1e-15)
+    np.testing.assert_allclose(m["peak_dlc"], m["peak_tire_force"] / (9.81 * (params[:, 3] + params[:, 4])), rtol=1e-15)
+    assert (m["max_compression"] > 0).all() and (m["max_extension"] > 0).all()
 
 
 FRACTION_CASES = {

@@ -163,9 +163,12 @@ def test_summary_flags_degenerate_metrics_and_sizes_n(tables, tmp_path):
     assert "| liftoff | 10 | not ranked, degenerate: 0 N in 95.0 % of runs |" in text
     assert "| liftoff | 10 | min_tire_force | 0 N in 95.0 % of runs |" in text
     assert "moment-independent" in text and "| k_s | 55227 N/m |" in text and "| m_s | 295 kg |" in text
-    assert "| liftoff | min_tire_force | 10 | 0.000 | 0.100 | degenerate: 0 N in 95.0 % of runs |" in text
-    assert "| linear | min_tire_force | 10 | 0.000 | 0.100 | not converged |" in text
-    assert "| peak_body_acc | 0.100 | ST of k_s, linear tyre, 10 km/h | 8192 |" in text
+    # one convergence row a metric; the degenerate lift-off case is left out of its counts
+    assert "| min_tire_force | 1 of 1 | 0.000 | 0.100 | linear tyre, 10 km/h | 1 of 5 | 8192 |" in text
+    assert "| peak_body_acc | 2 of 2 | 0.000 | 0.100 | linear tyre, 10 km/h | 2 of 10 | 8192 |" in text
+    # without the Sobol samples the rankings carry no direction, and say nothing of one
+    assert "| min_tire_force [N] | k_s 0.50, c_d 0.30, m_s 0.20 |" in text
+    assert "At N = 1024, 3 of 3 ranked cases (tyre, metric, speed) are not converged" in text
     assert "`sobol: {n_base: 8192, timeseries_rate_hz: 0}`" in text
     # one format per quantity: the tyre force as a whole number in newton everywhere, no 1.355e+04
     assert "e+0" not in text and "| 13551 | 13551 |" in text
@@ -234,7 +237,7 @@ def _comparison():
 
 def test_compare_text_starts_with_the_largest_changes_and_the_ranking_changes():
     text = compare.format_comparison(_comparison())
-    header = text.split("\n\n")[1].splitlines()
+    header = text.split("\n\n")[2].splitlines()
     assert header == [
         "largest changes, B against A",
         "  peak_body_acc, linear tyre, 10 km/h: 12 -> 18 m/s^2 (+50.0 %)",
@@ -316,3 +319,138 @@ def test_summary_shows_distributions_and_time_index_convergence(tables, tmp_path
     )
     # 1024 (1.35 x 0.08 / 0.05)^2 = 4777 -> 8192
     assert "| linear | travel | 10 | 0.020 | 0.080 | 9 % | not converged | 8192 |" in text
+
+
+def test_compare_puts_the_headline_responses_side_by_side_and_units_after_values():
+    comparison = _comparison()
+    more = pd.DataFrame(
+        [(10.0, "linear", "peak_dlc", "1", 2.8, 1.4), (10.0, "linear", "contact_loss_events", "1", 2.0, 3.0)],
+        columns=["speed_kmh", "tire", "metric", "unit", "A", "B"],
+    )
+    more["B - A"] = more["B"] - more["A"]
+    more["(B - A)/|A|"] = more["B - A"] / more["A"].abs()
+    comparison.metrics = pd.concat([comparison.metrics, more], ignore_index=True)
+    side = compare.headline_side_by_side(comparison.metrics)
+    assert list(side.columns) == [
+        "tire", "speed_kmh", "peak_body_acc [m/s^2] A", "peak_body_acc [m/s^2] B",
+        "peak_dlc [1] A", "peak_dlc [1] B", "max_travel [m] A", "max_travel [m] B",
+    ]  # fmt: skip
+    assert side.iloc[0].tolist() == ["linear", "10", "12.000", "18.000", "2.800", "1.400", "0.0400", "0.0404"]
+    text = compare.format_comparison(comparison)
+    assert text.split("\n\n")[1].startswith("headline responses, reference vehicle over the bumps (A, B)")
+    # a ratio or a count has no unit to print: "2.8 -> 1.4", never "1.4 1"
+    assert "peak_dlc, linear tyre, 10 km/h: 2.8 -> 1.4 (-50.0 %)" in text
+    assert "contact_loss_events, linear tyre, 10 km/h: 2 -> 3 (+50.0 %)" in text
+
+
+def test_degenerate_count_reason_has_no_unit_one():
+    runs = pd.DataFrame({"sample": np.arange(100), "speed_kmh": 10.0, "tire": "linear"})
+    runs["contact_loss_events"] = np.where(np.arange(100) < 95, 2.0, 3.0)
+    table = degenerate_rule.degenerate_metrics(runs, ["contact_loss_events"])
+    assert table["reason"].tolist() == ["2 in 95.0 % of runs"]
+
+
+def _factorial_design():
+    """2^5 full factorial over the vehicle's ranges: the parameter columns exactly uncorrelated."""
+    from qvm.vehicle.parameters import load_vehicle
+
+    spec = load_vehicle(VEHICLE)
+    corners = np.array(np.meshgrid(*[[0, 1]] * 5, indexing="ij")).reshape(5, -1).T
+    lower, upper = spec.bounds[:, 0], spec.bounds[:, 1]
+    x = lower + corners * (upper - lower)
+    samples = pd.DataFrame(x, columns=list(PARAMETER_NAMES)).assign(sample=np.arange(len(x)))
+    return spec, samples, x
+
+
+def test_trend_effect_is_the_change_over_the_full_range_of_a_linear_response():
+    from qvm.sensitivity.direction import trend_effects
+
+    spec, samples, x = _factorial_design()
+    span = spec.bounds[:, 1] - spec.bounds[:, 0]
+    a = np.array([2.0, -3.0, 0.5, 0.0, 1.0]) / span  # metric change per unit of each parameter
+    runs = pd.DataFrame({"sample": samples["sample"], "speed_kmh": 20.0, "tire": "linear"})
+    runs["peak_body_acc"] = (
+        7.0 + x @ a + 0.25 * (x[:, 0] - x[:, 0].mean()) * (x[:, 1] - x[:, 1].mean()) * a[0] * a[1]
+    )
+    effects = trend_effects(runs, samples, spec.ranges, ["peak_body_acc"]).set_index("parameter")["effect"]
+    # an interaction of two balanced factors adds no trend: the slopes are a_i exactly
+    np.testing.assert_allclose(effects.to_numpy(), [2.0, -3.0, 0.5, 0.0, 1.0], rtol=1e-9, atol=1e-9)
+
+
+def test_oat_changes_at_each_limit_per_speed():
+    from qvm.sensitivity.direction import oat_changes
+
+    rows = []
+    for speed, scale in ((10.0, 1.0), (40.0, 2.0)):
+        for p in PARAMETER_NAMES:
+            for level, value, metric in (("lower", 1.0, 9.0), ("reference", 2.0, 10.0), ("upper", 3.0, 12.5)):
+                rows.append(
+                    {"case": "oat", "speed_kmh": speed, "parameter": p, "level": level, "value": value}
+                    | {"peak_body_acc": scale * metric}
+                )
+    table = oat_changes(pd.DataFrame(rows), ["peak_body_acc"])
+    assert len(table) == 2 * len(PARAMETER_NAMES)
+    fast = table[(table["speed_kmh"] == 40.0) & (table["parameter"] == "c_d")].iloc[0]
+    assert (fast["reference"], fast["lower"], fast["upper"]) == (20.0, -2.0, 5.0)
+    assert (fast["lower_value"], fast["upper_value"]) == (1.0, 3.0)
+
+
+def test_summary_leads_with_headline_directions_and_stroke(tables, tmp_path):
+    """A vehicle with a stroke, Sobol runs and samples: the headline table with the stroke used,
+    the top ranking with signed effects, the Sobol runs that use the whole stroke, the OAT changes."""
+    spec, samples, x = _factorial_design()
+    vehicle = tmp_path / "vehicle.yaml"
+    vehicle.write_text(VEHICLE.read_text() + "stroke: {total: 0.16, bump_stop_gap: 0.06}\n")
+    span = spec.bounds[:, 1] - spec.bounds[:, 0]
+    runs = pd.DataFrame({"sample": samples["sample"], "speed_kmh": 10.0, "tire": "linear"})
+    runs["peak_body_acc"] = 10.0 + x @ (np.array([1.5, -4.0, 0.0, 0.0, 0.0]) / span)
+    runs["contact_loss_s"] = 0.0
+    runs["max_compression"] = np.where(np.arange(len(runs)) < 8, 0.07, 0.03)  # 8 of 32 pass the 0.06 m gap
+    runs["max_extension"] = 0.05
+    indices = pd.read_parquet(tables["indices"])
+    indices = indices[indices["speed_kmh"] == 10.0]
+    metrics = pd.read_parquet(tables["metrics"]).assign(
+        max_compression=0.03, max_extension=0.09, peak_dlc=1.25
+    )
+    oat = [
+        {"case": "oat", "tire": "linear", "speed_kmh": v, "parameter": p, "level": level, "value": value}
+        | {m: 1.0 for m in METRIC_NAMES}
+        | {"peak_body_acc": acc}
+        for v in (10.0, 20.0)
+        for p in PARAMETER_NAMES
+        for level, value, acc in (("lower", 1.0, 9.5), ("reference", 2.0, 10.0), ("upper", 3.0, 10.75))
+    ]
+    paths = {name: tmp_path / f"{name}_in.parquet" for name in ("runs", "samples", "indices", "metrics")}
+    runs.to_parquet(paths["runs"])
+    samples.to_parquet(paths["samples"])
+    indices.to_parquet(paths["indices"])
+    pd.concat([metrics, pd.DataFrame(oat)], ignore_index=True).to_parquet(paths["metrics"])
+    out = tmp_path / "summary.md"
+    report.write_summary(
+        vehicle,
+        paths["metrics"],
+        paths["indices"],
+        out,
+        sobol_metrics_path=paths["runs"],
+        samples_path=paths["samples"],
+    )
+    text = out.read_text()
+    # what to decide from comes first, the detail after it
+    assert (
+        text.index("## Headline responses") < text.index("## What moves each metric") < text.index("# Detail")
+    )
+    assert (
+        text.index("# Detail")
+        < text.index("## Reference vehicle\n")
+        < text.index("## Parameter ranking by total")
+    )
+    # stroke used: 0.09 m of extension over the 0.10 m to full rebound (0.16 - 0.06)
+    assert "| linear | 10 | 1.000 | 1 | 1.250 | 1.0000 | 1.000 | 90 % |" in text
+    # the top ranking: k_s 0.5 raises peak_body_acc by 1.5 m/s^2 over its range, c_d lowers it by 4
+    assert "| peak_body_acc [m/s^2] | k_s 0.50 (+1.500), c_d 0.30 (-4.000), m_s 0.20 (+0.000) |" in text
+    assert "k_s 0.500 ± 0.020 (+1.500), c_d 0.300 ± 0.020 (-4.000)" in text
+    # 8 of the 32 runs pass the bump-stop gap: 25 % use the whole stroke, the largest share 0.07/0.06
+    assert "| linear | 10 | 0.0 % of 32 | 0.000 | 0.000 | 25.0 % | 117 % |" in text
+    # the one-at-a-time changes at each limit, at every OAT speed
+    assert "### 10 km/h" in text and "### 20 km/h" in text
+    assert "| k_s [N/m] | 1 ... 3 | -0.500 / +0.750 |" in text

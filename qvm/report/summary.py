@@ -56,9 +56,7 @@ def _templates() -> jinja2.Environment:
     )
     environment.filters["metric"] = lambda value, metric: format_metric(metric, value)
     # " (+1.23)": a signed effect in the metric's format, or nothing where there is none
-    environment.globals["signed"] = lambda effect, metric: (
-        f" ({_effect_text(effect, metric)})" if _effect_text(effect, metric) else ""
-    )
+    environment.globals["signed"] = _signed
     return environment
 
 
@@ -192,6 +190,12 @@ def _effect_text(effect, metric) -> str:
     return text if text.startswith("-") else f"+{text}"
 
 
+def _signed(effect, metric) -> str:
+    """ " (+1.23)": a signed effect in brackets, or nothing where there is none."""
+    text = _effect_text(effect, metric)
+    return f" ({text})" if text else ""
+
+
 TOP_PARAMETERS = 3  # parameters per case in the summary's first ranking
 
 
@@ -203,12 +207,12 @@ def _top_table(rankings: list[dict]) -> list[dict]:
         for case in metric["cases"]:
             if case["order"]:
                 cell = ", ".join(
-                    f"{r['parameter']} {r['ST']:.2f} ({_effect_text(r['effect'], metric['name']) or 'n/a'})"
+                    f"{r['parameter']} {r['ST']:.2f}{_signed(r['effect'], metric['name'])}"
                     for r in case["order"][:TOP_PARAMETERS]
                 )
             elif case["by_delta"]:
                 cell = "by delta: " + ", ".join(
-                    f"{r['parameter']} {r['delta']:.2f} ({_effect_text(r['effect'], metric['name']) or 'n/a'})"
+                    f"{r['parameter']} {r['delta']:.2f}{_signed(r['effect'], metric['name'])}"
                     for r in case["by_delta"][:TOP_PARAMETERS]
                 )
             elif case["degenerate"]:
