@@ -171,8 +171,12 @@ def test_solver_signed_travel_and_peak_dlc_match_the_array_metrics(tire):
     for name in ("max_compression", "max_extension", "peak_dlc", "max_travel"):
         np.testing.assert_allclose(result.metrics[name], ref[name], rtol=1e-12, err_msg=name)
     m = result.metrics
-    np.testing.assert_allclose(m["max_travel"], np.maximum(m["max_compression"], m["max_extension"]), rtol=1e-15)
-    np.testing.assert_allclose(m["peak_dlc"], m["peak_tire_force"] / (9.81 * (params[:, 3] + params[:, 4])), rtol=1e-15)
+    np.testing.assert_allclose(
+        m["max_travel"], np.maximum(m["max_compression"], m["max_extension"]), rtol=1e-15
+    )
+    np.testing.assert_allclose(
+        m["peak_dlc"], m["peak_tire_force"] / (9.81 * (params[:, 3] + params[:, 4])), rtol=1e-15
+    )
     assert (m["max_compression"] > 0).all() and (m["max_extension"] > 0).all()
 
 

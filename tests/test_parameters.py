@@ -244,3 +244,46 @@ def test_a_mapping_is_not_modified_by_validation():
     spec = vehicle_from_mapping(data)
     assert data == {"name": "x", "parameters": TABLE1}  # the schema's defaults went into a copy
     assert spec.source == "" and spec.ranges == {} and spec.suspension.is_linear
+
+
+def _with_stroke(stroke, suspension=None):
+    from qvm.vehicle.parameters import vehicle_from_mapping
+
+    data = {"name": "x", "parameters": {"k_s": 55227, "c_d": 5230, "k_t": 201441, "m_s": 295, "m_u": 39}}
+    data["stroke"] = stroke
+    if suspension is not None:
+        data["suspension"] = suspension
+    return vehicle_from_mapping(data, where="v.yaml")
+
+
+def test_stroke_splits_into_compression_to_the_bump_stop_and_extension():
+    from qvm.vehicle.parameters import Stroke
+
+    assert _with_stroke({"total": 0.16, "bump_stop_gap": 0.06}).stroke == Stroke(0.06, 0.10)
+    assert _with_stroke({"total": 0.16}).stroke == Stroke(0.08, 0.08)  # mid-stroke without a gap
+    stop = {"bump_stop": {"gap": 0.05, "stiffness": 2e5}}
+    assert _with_stroke({"total": 0.16}, stop).stroke == Stroke(0.05, 0.11)  # the bump stop's gap
+    assert _with_stroke(None).stroke is None
+    used = Stroke(0.06, 0.10).used([0.03, 0.09], [0.05, 0.02])
+    np.testing.assert_allclose(used, [0.5, 1.5])
+
+
+@pytest.mark.parametrize(
+    ("stroke", "message"),
+    [
+        (
+            {"total": 0.16, "bump_stop_gap": 0.2},
+            "'stroke.bump_stop_gap' = 0.2 m must be less than 'stroke.total' = 0.16 m",
+        ),
+        ({"total": -0.1}, "'stroke.total' must be > 0"),
+        ({"total": float("inf")}, "'stroke.total' must be finite"),
+        ({"total": 0.16, "bump_stop_gap": float("nan")}, "'stroke.bump_stop_gap' must be finite"),
+        ({"bump_stop_gap": 0.05}, "'stroke' is missing ['total']"),
+    ],
+)
+def test_stroke_must_be_positive_finite_and_the_gap_below_the_total(stroke, message):
+    from qvm.vehicle.parameters import VehicleFileError
+
+    with pytest.raises(VehicleFileError) as info:
+        _with_stroke(stroke)
+    assert str(info.value).startswith("v.yaml: ") and message in str(info.value)

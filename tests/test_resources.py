@@ -128,7 +128,8 @@ def test_the_largest_job_of_a_large_metrics_only_study_is_the_analysis(paper_con
     line, _ = resources.disk_check(config, tmp_path / "results" / "lajqi2012")
     assert line.endswith(f"largest job ~{resources.sobol_indices_peak_mb(config):.0f} MB")
     # and the analysis job asks for it with the chunks' margin (workflow/rules/sobol.smk)
-    assert resources.job_request(resources.sobol_indices_peak_mb(config), 0)["mem_mb"] == 2560
+    # (2816 since peak_dlc, max_compression and max_extension joined the 7 metrics of that measurement)
+    assert resources.job_request(resources.sobol_indices_peak_mb(config), 0)["mem_mb"] == 2816
     assert resources.job_request(resources.sobol_indices_peak_mb(paper_config), 0)["mem_mb"] == 512
 
 
@@ -136,7 +137,8 @@ def test_a_study_too_large_for_the_free_space_is_refused_naming_its_keys(paper_c
     free = resources.study_bytes(paper_config).total  # fits, but not with the margin
     monkeypatch.setattr(resources.shutil, "disk_usage", lambda path: shutil_usage(free))
     line, refusal = resources.disk_check(paper_config, tmp_path / "results" / "lajqi2012")
-    assert line == "study lajqi2012: about 396 MB stored (370 MB of Sobol series), largest job ~375 MB"
+    # the one-at-a-time stage at the three study speeds (oat.speed_kmh): 401 MB measured by du -sh
+    assert line == "study lajqi2012: about 417 MB stored (370 MB of Sobol series), largest job ~375 MB"
     assert refusal is not None
     assert all(key in refusal for key in resources.SIZE_KEYS) and "timeseries_rate_hz: 0" in refusal
 
@@ -179,7 +181,7 @@ def test_the_default_stores_the_channels_of_the_time_resolved_indices_only(paper
     needed, every = resources.study_bytes(paper_config), resources.study_bytes(_all_channels(paper_config))
     assert needed.tables == every.tables and needed.figures == every.figures
     assert 0.3 * every.series < needed.series < 0.4 * every.series  # 3 of the 10 channels, and t
-    assert needed.series > 0.9 * needed.total
+    assert needed.series > 0.85 * needed.total  # the OAT series at three speeds are most of the rest
 
 
 @pytest.mark.slow
@@ -242,3 +244,17 @@ def test_a_grouped_vehicle_sizes_the_chunks_by_its_smaller_design(tmp_path):
     ungrouped["sobol"].update(n_base=64, chunk_size=100)
     ratio = resources.study_bytes(config).series / resources.study_bytes(ungrouped).series
     assert ratio == pytest.approx(8 / 12, rel=1e-12)
+
+
+def test_oat_speeds_take_a_number_or_a_list_and_name_the_figures():
+    from qvm.study.layout import oat_figure_name, oat_speeds
+
+    assert oat_speeds({"speed_kmh": 10}) == [10.0]
+    assert oat_speeds({"speed_kmh": [10, 20, 40.5]}) == [10.0, 20.0, 40.5]
+    speeds = [10.0, 20.0, 40.5]
+    names = [oat_figure_name("fig12_oat_body_acceleration", v, speeds) for v in speeds]
+    assert names == [
+        "fig12_oat_body_acceleration",
+        "fig12_oat_body_acceleration_v20",
+        "fig12_oat_body_acceleration_v40.5",
+    ]
