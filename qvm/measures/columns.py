@@ -16,11 +16,15 @@ __all__ = [
     "PAPER_TYRE",
     "TIRE_ORDER",
     "format_metric",
+    "format_quantity",
+    "HEADLINE_METRICS",
+    "with_unit",
     "tire_order",
     "CHANNEL_UNITS",
     "METRIC_UNITS",
     "METRIC_DESCRIPTIONS",
     "METRIC_NAMES",
+    "DERIVED_METRIC_NAMES",
     "RIDE_METRIC_UNITS",
     "ALL_METRIC_UNITS",
     "RIDE_METRIC_DESCRIPTIONS",
@@ -49,6 +53,9 @@ METRIC_UNITS = {
     "max_travel": "m",
     "contact_loss_s": "s",
     "contact_loss_events": "1",
+    "max_compression": "m",
+    "max_extension": "m",
+    "peak_dlc": "1",
 }
 METRIC_DESCRIPTIONS = {
     "peak_body_acc": "peak body acceleration max|a_s|, ride comfort; transient, whole run",
@@ -59,8 +66,16 @@ METRIC_DESCRIPTIONS = {
     "max_travel": "maximum suspension travel max|z_s - z_u| (eq. 17); transient, whole run",
     "contact_loss_s": "total time the tyre is off the road (linear tyre: f_z < 0); transient, whole run",
     "contact_loss_events": "number of times f_z drops below 0; transient, whole run",
+    "max_compression": "largest compression max(z_u - z_s) from static equilibrium, towards the bump stop "
+    "(0 if the suspension never compresses); transient, whole run",
+    "max_extension": "largest extension max(z_s - z_u) from static equilibrium, towards full rebound "
+    "(0 if the suspension never extends); transient, whole run",
+    "peak_dlc": "peak dynamic load coefficient: peak_tire_force over the static load g (m_s + m_u), "
+    "road holding comparable between vehicles of different mass; transient, whole run",
 }
 METRIC_NAMES = tuple(METRIC_UNITS)
+# computed from the other metrics and the parameters after the loop, not accumulated in it
+DERIVED_METRIC_NAMES = ("peak_dlc",)
 RIDE_METRIC_UNITS = {
     "rms_weighted_body_acc": "m/s^2",
     "vdv": "m/s^1.75",
@@ -97,6 +112,8 @@ STATIONARY_METRIC_NAMES = (
     "rms_travel",
 )
 
+# the responses an engineer reads first (summary.md's headline table, qvm runs compare)
+HEADLINE_METRICS = ("peak_body_acc", "peak_tire_force", "peak_dlc", "max_travel", "contact_loss_s")
 # One format per metric wherever the summary prints it (units: qvm.measures.columns.ALL_METRIC_UNITS)
 METRIC_FORMATS = {
     "peak_body_acc": ".3f",
@@ -106,6 +123,9 @@ METRIC_FORMATS = {
     "max_travel": ".4f",
     "contact_loss_s": ".3f",
     "contact_loss_events": ".0f",
+    "max_compression": ".4f",
+    "max_extension": ".4f",
+    "peak_dlc": ".3f",
     "rms_weighted_body_acc": ".3f",
     "vdv": ".3f",
     "mtvv": ".3f",
@@ -122,6 +142,17 @@ def format_metric(metric: str, value) -> str:
     """``value`` of ``metric`` in the one format the summary uses for it (no unit)."""
     text = format(float(value), METRIC_FORMATS.get(metric, ".4g"))
     return text.lstrip("-") if float(text) == 0 else text  # no "-0"
+
+
+def with_unit(text: str, unit: str) -> str:
+    """A number's text followed by its unit, "0.05 m"; the bare number for the unit "1" of a count
+    or a ratio (never "2 1")."""
+    return text if unit in ("1", "") else f"{text} {unit}"
+
+
+def format_quantity(metric: str, value) -> str:
+    """``value`` of ``metric`` in its format with its unit (:func:`format_metric`, :func:`with_unit`)."""
+    return with_unit(format_metric(metric, value), ALL_METRIC_UNITS.get(metric, ""))
 
 
 def tire_order(tires) -> list[str]:
