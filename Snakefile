@@ -57,6 +57,7 @@ else:
 
     include: "workflow/rules/common.smk"
     include: "workflow/rules/disk.smk"
+    include: "workflow/rules/integrity.smk"
     include: "workflow/rules/paper.smk"
     include: "workflow/rules/sobol.smk"
     include: "workflow/rules/screening.smk"

@@ -23,6 +23,7 @@ __all__ = [
     "VOLATILE_KEYS",
     "STAGE_TIMING_KEYS",
     "NOT_OUTPUTS",
+    "DAMAGED_DIR",
     "INTERMEDIATE_DIR",
     "RunError",
     "file_sha256",
@@ -38,18 +39,28 @@ __all__ = [
 
 # /2: sampling.sampler and sampling.analyzer are records of the qvm functions that ran and the
 # SALib functions they call (/1 had one line of text each, and named an analyzer that did not run)
-MANIFEST_FORMAT = "qvm-run-manifest/2"
-READABLE_FORMATS = ("qvm-run-manifest/1", MANIFEST_FORMAT)  # the registry lists older runs too
+# /3: each file record has written_by (the run that wrote the bytes), mtime_ns and ctime_ns; a run
+# records new hashes only for the files it wrote (qvm.runs.integrity); previous_run,
+# damaged_outputs; end_recorded/end_error when the end of a run could not be written
+MANIFEST_FORMAT = "qvm-run-manifest/3"
+READABLE_FORMATS = (
+    "qvm-run-manifest/1",
+    "qvm-run-manifest/2",
+    MANIFEST_FORMAT,
+)  # the registry lists older runs too
 MANIFEST_NAME = "run.json"
 HISTORY_DIR = "runs"  # results/<study>/runs/<run id>.json: every finished manifest
 REGISTRY_NAME = "runs.parquet"
 STATUSES = ("running", "complete", "partial", "incomplete", "failed", "interrupted")
 # top-level manifest keys that differ between two runs of the same config on the same code
-VOLATILE_KEYS = ("run_id", "started", "finished", "wall_time_s", "host")
+VOLATILE_KEYS = ("run_id", "started", "finished", "wall_time_s", "host", "previous_run")
 # keys of each stage record that are timings
 STAGE_TIMING_KEYS = ("started", "finished", "wall_time_s", "cpu_time_s", "max_rss_mib")
+DAMAGED_DIR = (
+    "damaged"  # results/<study>/damaged/<time>/<path>: damaged files moved aside (qvm.runs.integrity)
+)
 # files of a study folder that are not outputs of its jobs
-NOT_OUTPUTS = (MANIFEST_NAME, HISTORY_DIR, "benchmarks", "report.html")
+NOT_OUTPUTS = (MANIFEST_NAME, HISTORY_DIR, "benchmarks", "report.html", DAMAGED_DIR)
 INTERMEDIATE_DIR = "parts"  # results/<study>/parts/: the chunk files that later jobs gather
 _HASH_BLOCK = 1 << 20  # [bytes] read size while hashing
 

@@ -91,6 +91,9 @@ class Comparison:
     degenerate: dict = field(default_factory=dict)
     """Reason by (tire, metric, speed_kmh) of the cases whose metric is degenerate in A or B
     (:func:`qvm.sensitivity.degenerate.degenerate_metrics`), e.g. ``"A: 0 N in 98.8 % of runs"``."""
+    missing: list = field(default_factory=list)
+    """One line per run that is not a whole result: its status and what it lacks (headline
+    metrics, Sobol indices, outputs never written or damaged), e.g. ``"B: failed run ..."``."""
 
 
 def _metric_frame(m: dict) -> pd.DataFrame:
@@ -182,6 +185,33 @@ def _both_degenerate(a: dict, b: dict) -> dict:
     }
 
 
+def _what_is_missing(label: str, m: dict, other: dict) -> str | None:
+    """What run ``m`` lacks for a comparison (None: it is a whole result)."""
+    status = effective_status(m)
+    lacks = [
+        name
+        for key, name in (("headline", "headline metrics"), ("indices", "Sobol indices"))
+        if not m.get(key) and other.get(key)
+    ]
+    not_written = list(m.get("missing_outputs") or [])
+    damaged = [d["path"] for d in m.get("damaged_outputs") or []]
+    absent = sorted(set(other.get("outputs") or {}) - set(m.get("outputs") or {}))
+    if status in ("complete", "partial") and not (lacks or not_written or damaged):
+        return None
+    parts = [f"{label}: {status} run"]
+    if lacks:
+        parts.append(f"no {' and no '.join(lacks)}")
+    if not_written:
+        parts.append(
+            f"{len(not_written)} declared outputs never written ({', '.join(not_written[:3])}{', ...' if len(not_written) > 3 else ''})"
+        )
+    if damaged:
+        parts.append(f"{len(damaged)} outputs damaged ({', '.join(damaged[:3])})")
+    if absent:
+        parts.append(f"{len(absent)} outputs of the other run not recorded here")
+    return "; ".join(parts)
+
+
 def _vehicle_view(m: dict) -> dict:
     return {"sha256": m["vehicle"].get("sha256"), **(m["vehicle"].get("data") or {})}
 
@@ -204,7 +234,8 @@ def compare_runs(ref_a: str, ref_b: str, results_dir="results") -> Comparison:
         vehicle over the bumps. ``indices``: speed_kmh, tire, metric, parameter, ST and its
         confidence half-width in A and B, and B - A. ``degenerate``: the cases whose metric is
         degenerate in either run (read from each run's ``sobol/metrics.parquet`` while it is the
-        file the run recorded).
+        file the run recorded). ``missing``: what a run that is not a whole result (failed,
+        interrupted, incomplete) lacks.
     """
     a, b = resolve_run(ref_a, results_dir), resolve_run(ref_b, results_dir)
     return Comparison(
@@ -219,6 +250,7 @@ def compare_runs(ref_a: str, ref_b: str, results_dir="results") -> Comparison:
         metrics=_metric_table(a, b),
         indices=_index_table(a, b),
         degenerate=_both_degenerate(_degenerate_cases(a, results_dir), _degenerate_cases(b, results_dir)),
+        missing=[line for line in (_what_is_missing("A", a, b), _what_is_missing("B", b, a)) if line],
     )
 
 
@@ -315,9 +347,16 @@ def _ranking_changes(indices: pd.DataFrame) -> tuple[int, int, list[str]]:
 def _header(comparison: Comparison) -> list[str]:
     """The largest changes and the ranking changes, degenerate cases left out (the text's start)."""
     indices = comparison.indices[~_degenerate_rows(comparison.indices, comparison.degenerate)]
-    lines = ["largest changes, B against A"]
-    lines += [f"  {line}" for line in _metric_changes(comparison.metrics) + _index_changes(indices)]
-    if len(lines) == 1:
+    lines = []
+    if comparison.missing:
+        lines.append("not a whole result, compared on what it has:")
+        lines += [f"  {line}" for line in comparison.missing]
+    lines.append("largest changes, B against A")
+    changes = _metric_changes(comparison.metrics) + _index_changes(indices)
+    lines += [f"  {line}" for line in changes]
+    if not changes and comparison.missing:
+        lines.append("  none among the headline metrics and ST indices both runs recorded")
+    elif not changes:
         lines.append("  none: every headline metric and ST index is the same")
     n_changed, n_cases, examples = _ranking_changes(indices)
     lines.append(f"ranking by ST: differs in {n_changed} of {n_cases} cases (tyre, metric, speed)")

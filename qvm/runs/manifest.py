@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import secrets
 import sys
 from datetime import UTC, datetime
@@ -18,7 +19,7 @@ import numpy as np
 import pandas as pd
 
 from qvm.measures.columns import ALL_METRIC_UNITS
-from qvm.runs import provenance
+from qvm.runs import integrity, provenance
 from qvm.runs.common import (
     HISTORY_DIR,
     INTERMEDIATE_DIR,
@@ -61,6 +62,63 @@ def _write(manifest: dict) -> None:
     study_dir = Path(manifest["results_dir"])
     write_json(manifest, study_dir / HISTORY_DIR / f"{manifest['run_id']}.json")
     write_json(manifest, study_dir / MANIFEST_NAME)
+
+
+def _fallbacks(manifest: dict) -> list[tuple[Path, Path]]:
+    """(fallback, manifest it replaces): the run's ``failed`` manifests, written at its start.
+
+    When the end of a run cannot be written (a full disk: writing needs new blocks), renaming
+    these over the ``running`` manifests still can, so no run stays ``running`` for want of space.
+    Hidden names that :func:`qvm.runs.find_manifests` does not read.
+    """
+    study_dir = Path(manifest["results_dir"])
+    run_id = manifest["run_id"]
+    return [
+        (study_dir / HISTORY_DIR / f".{run_id}.json.failed", study_dir / HISTORY_DIR / f"{run_id}.json"),
+        (study_dir / f".{MANIFEST_NAME}.{run_id}.failed", study_dir / MANIFEST_NAME),
+    ]
+
+
+def _write_fallbacks(manifest: dict) -> None:
+    failed = {
+        **manifest,
+        "status": "failed",
+        "end_recorded": False,
+        "end_error": "the end of this run could not be recorded (writing its manifest failed); "
+        "its files were not hashed",
+    }
+    for fallback, _ in _fallbacks(manifest):
+        write_json(failed, fallback)
+
+
+def _drop_fallbacks(manifest: dict) -> None:
+    for fallback, _ in _fallbacks(manifest):
+        fallback.unlink(missing_ok=True)
+
+
+def _record_failure(manifest: dict, exc: BaseException) -> dict:
+    """The run as ``failed`` when its end could not be written: a small manifest if that can be
+    written, else the fallbacks of :func:`_write_fallbacks` renamed over the ``running`` ones."""
+    failed = {
+        **manifest,
+        "status": "failed",
+        "finished": iso(utc_now()),
+        "end_recorded": False,
+        "end_error": f"the end of this run could not be recorded: {type(exc).__name__}: {exc}",
+        **{key: {} for key in ("outputs", "intermediates")},
+    }
+    try:
+        _write(failed)
+    except OSError:
+        for fallback, target in _fallbacks(manifest):
+            try:
+                os.replace(fallback, target)  # a rename needs no new data blocks
+            except OSError:
+                continue
+        failed = {**failed, "finished": None}
+    else:
+        _drop_fallbacks(manifest)
+    return failed
 
 
 def _made_of(config: dict, configfiles, workflow_dir) -> dict:
@@ -136,13 +194,12 @@ def start_run(
         },
         **{key: {} for key in ("outputs", "intermediates", "stages")},
         **{key: None for key in ("headline", "indices", "top_indices")},
+        # the newest finished run before this one: the records of the files this run does not rewrite
+        "previous_run": integrity.latest_records(Path(results_dir) / config["study"])[0],
     }
     _write(manifest)  # the history copy too, so that a run killed before its end stays on record
+    _write_fallbacks(manifest)
     return manifest
-
-
-def _file_record(path: Path) -> dict:
-    return {"sha256": file_sha256(path), "size": path.stat().st_size}
 
 
 def _stage(job: dict) -> dict:
@@ -167,10 +224,64 @@ def _stage(job: dict) -> dict:
     return record
 
 
-def _job_files(jobs, study_dir: Path) -> tuple[dict, dict, list]:
+def _previous_records(manifest: dict, study_dir: Path) -> dict:
+    """Records of the run before this one (``previous_run``), written_by filled in."""
+    previous = manifest.get("previous_run")
+    path = study_dir / HISTORY_DIR / f"{previous}.json"
+    if not previous or not path.is_file():
+        return {}
+    m = read_manifest(path)
+    return {
+        rel: {**rec, "written_by": rec.get("written_by", previous)}
+        for rel, rec in {**(m.get("outputs") or {}), **(m.get("intermediates") or {})}.items()
+    }
+
+
+def _writer_by_time(study_dir: Path, mtime: float) -> str | None:
+    """The run of the study that started last before ``mtime`` [s]: who wrote a file no run recorded
+    (a run killed before its end wrote it)."""
+    history = study_dir / HISTORY_DIR
+    best = None
+    for path in sorted(history.glob("*.json")) if history.is_dir() else []:
+        try:
+            m = read_manifest(path)
+        except RunError:
+            continue
+        if parse_iso(m["started"]).timestamp() <= mtime:
+            best = m["run_id"]
+    return best
+
+
+class _Records:
+    """The record of each file of the run's jobs: new for what this run wrote, carried otherwise."""
+
+    def __init__(self, manifest: dict, study_dir: Path):
+        self.run_id = manifest["run_id"]
+        self.started_ns = int(parse_iso(manifest["started"]).timestamp() * 1e9)
+        self.previous = _previous_records(manifest, study_dir)
+        self.study_dir = study_dir
+        self.damaged: dict[str, str] = {}
+
+    def record(self, path: Path, rel: str, ran: bool) -> dict | None:
+        """The file's record; None (and an entry in ``damaged``) when it no longer matches its record."""
+        if ran and path.stat().st_mtime_ns >= self.started_ns:
+            return integrity.file_record(path, self.run_id)
+        old = self.previous.get(rel)
+        if old is not None:
+            record, reason = integrity.carried_record(path, old)
+            if reason:
+                self.damaged[rel] = reason
+            return record
+        # no finished run recorded it: written by a run killed before its end
+        record = integrity.file_record(path, _writer_by_time(self.study_dir, path.stat().st_mtime))
+        return {**record, "hashed_by": self.run_id}
+
+
+def _job_files(jobs, study_dir: Path, records: _Records) -> tuple[dict, dict, list]:
     """(outputs, intermediates, missing) of the jobs' files inside the study folder."""
     outputs, intermediates, missing = {}, {}, []
     for job in jobs:
+        ran = bool(job.get("ran"))
         for out in job.get("outputs", ()):
             path = Path(out)
             try:
@@ -179,12 +290,18 @@ def _job_files(jobs, study_dir: Path) -> tuple[dict, dict, list]:
                 continue  # another study's or a comparison's file
             target = intermediates if rel.split("/", 1)[0] == INTERMEDIATE_DIR else outputs
             if path.is_file():
-                target[rel] = _file_record(path)
+                files = [(path, rel)]
             elif path.is_dir():  # directory() outputs: every file inside
-                for sub in sorted(p for p in path.rglob("*") if p.is_file()):
-                    target[sub.relative_to(study_dir).as_posix()] = _file_record(sub)
+                files = [
+                    (p, p.relative_to(study_dir).as_posix()) for p in sorted(path.rglob("*")) if p.is_file()
+                ]
             else:
                 missing.append(rel)
+                continue
+            for file, name in files:
+                record = records.record(file, name, ran)
+                if record is not None:
+                    target[name] = record
     return dict(sorted(outputs.items())), dict(sorted(intermediates.items())), sorted(missing)
 
 
@@ -210,19 +327,35 @@ def finish_run(
     Returns
     -------
     dict
-        The final manifest. Status: ``failed`` if not ``succeeded``; otherwise ``partial`` if not
-        ``whole_study``, ``incomplete`` if a declared output is missing, else ``complete``.
+        The final manifest. Status: ``failed`` if not ``succeeded``; otherwise ``incomplete`` if a
+        declared output is missing or *damaged* (not written by this run and no longer the bytes
+        its record says: ``damaged_outputs``, path and reason), ``partial`` if not ``whole_study``,
+        else ``complete``. A file gets a new record (``written_by`` this run) only when a job of
+        this run wrote it during the run; every other file keeps the record of the run that wrote
+        it. Headline metrics and indices are read from recorded files only. When the manifest
+        cannot be written (a full disk) or the end fails otherwise, the run is recorded as
+        ``failed`` with ``end_error`` saying why, and that manifest is returned.
     """
+    try:
+        return _finish(manifest, succeeded, whole_study, jobs, now)
+    except Exception as exc:  # a full disk, an unreadable file: the run still ends as failed
+        return _record_failure(manifest, exc)
+
+
+def _finish(manifest: dict, succeeded: bool, whole_study: bool, jobs, now) -> dict:
     finished = now or utc_now()
     manifest = copy.deepcopy(manifest)
     study_dir = Path(manifest["results_dir"])
-    outputs, intermediates, missing = _job_files(jobs, study_dir)
+    records = _Records(manifest, study_dir)
+    outputs, intermediates, missing = _job_files(jobs, study_dir, records)
     if not succeeded:
         status = "failed"
+    elif missing or records.damaged:
+        status = "incomplete"
     elif not whole_study:
         status = "partial"
     else:
-        status = "incomplete" if missing else "complete"
+        status = "complete"
     stages = {job["name"]: _stage(job) for job in jobs if job.get("outputs") or job.get("benchmark")}
     manifest.update(
         status=status,
@@ -231,12 +364,14 @@ def finish_run(
         outputs=outputs,
         intermediates=intermediates,
         missing_outputs=missing,
+        damaged_outputs=[{"path": p, "reason": r} for p, r in sorted(records.damaged.items())],
         stages=dict(sorted(stages.items())),
     )
     if succeeded:
-        manifest["headline"] = _headline(study_dir)
-        manifest["indices"], manifest["top_indices"] = _indices(study_dir)
+        manifest["headline"] = _headline(study_dir, outputs)
+        manifest["indices"], manifest["top_indices"] = _indices(study_dir, outputs)
     _write(manifest)
+    _drop_fallbacks(manifest)
     return manifest
 
 
@@ -245,11 +380,12 @@ def _tires(frame: pd.DataFrame) -> pd.Series:
     return frame["tire"] if "tire" in frame else pd.Series("linear", index=frame.index)
 
 
-def _headline(study_dir: Path) -> dict | None:
-    """Headline metrics of the reference vehicle per tyre model and speed [km/h], and the worst of each."""
+def _headline(study_dir: Path, recorded: dict) -> dict | None:
+    """Headline metrics of the reference vehicle per tyre model and speed [km/h], and the worst of each
+    (from the files of ``recorded`` only: a file that does not match its record gives none)."""
 
     metrics_path = study_dir / "metrics.parquet"
-    if not metrics_path.is_file():
+    if "metrics.parquet" not in recorded:
         return None
     metrics = read_table(metrics_path)
     speeds = metrics[metrics["case"] == "speeds"].assign(tire=lambda f: _tires(f))
@@ -269,7 +405,7 @@ def _headline(study_dir: Path) -> dict | None:
     }
     headline = {"units": {m: ALL_METRIC_UNITS[m] for m in names}, "reference": reference, "worst": worst}
     sobol_metrics = study_dir / "sobol" / "metrics.parquet"
-    if sobol_metrics.is_file():
+    if "sobol/metrics.parquet" in recorded:
         sm = read_table(sobol_metrics)
         sm = sm.assign(tire=_tires(sm))
         headline["sobol_liftoff_fraction"] = [
@@ -279,11 +415,12 @@ def _headline(study_dir: Path) -> dict | None:
     return headline
 
 
-def _indices(study_dir: Path) -> tuple[list | None, list | None]:
-    """Every S1/ST index of the study, and per speed, tyre model and metric the ranking by ST."""
+def _indices(study_dir: Path, recorded: dict) -> tuple[list | None, list | None]:
+    """Every S1/ST index of the study, and per speed, tyre model and metric the ranking by ST
+    (none unless ``sobol/indices.parquet`` is in ``recorded``)."""
 
     indices_path = study_dir / "sobol" / "indices.parquet"
-    if not indices_path.is_file():
+    if "sobol/indices.parquet" not in recorded:
         return None, None
     table = read_table(indices_path)
     table = table.assign(tire=_tires(table))
@@ -318,10 +455,16 @@ def _indices(study_dir: Path) -> tuple[list | None, list | None]:
 def stable_view(manifest: dict) -> dict:
     """The manifest without what legitimately differs between two runs of the same config.
 
-    Drops :data:`~qvm.runs.VOLATILE_KEYS` (run id, times, host and process) and the timings of
-    each stage (:data:`~qvm.runs.STAGE_TIMING_KEYS`); keeps everything else, output hashes included.
+    Drops :data:`~qvm.runs.VOLATILE_KEYS` (run id, times, host and process, the previous run),
+    the timings of each stage (:data:`~qvm.runs.STAGE_TIMING_KEYS`) and of each file record the
+    times and runs of :data:`qvm.runs.integrity.FILE_VOLATILE_KEYS`; keeps everything else,
+    output hashes and sizes included.
     """
     view = {k: copy.deepcopy(v) for k, v in manifest.items() if k not in VOLATILE_KEYS}
+    for section in ("outputs", "intermediates"):
+        for record in (view.get(section) or {}).values():
+            for key in integrity.FILE_VOLATILE_KEYS:
+                record.pop(key, None)
     for stage in view.get("stages", {}).values():
         for key in STAGE_TIMING_KEYS:
             stage.pop(key, None)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import socket
 from pathlib import Path
 
@@ -10,6 +9,7 @@ import pandas as pd
 
 from qvm.measures.columns import ALL_METRIC_UNITS
 from qvm.runs.common import HISTORY_DIR, MANIFEST_NAME, REGISTRY_NAME, RunError, format_table, parse_iso
+from qvm.runs.integrity import pid_alive
 from qvm.runs.manifest import read_manifest
 from qvm.store import write_table
 
@@ -60,30 +60,28 @@ def find_manifests(results_dir="results") -> list[dict]:
     return sorted(runs.values(), key=lambda m: (m["started"], m["run_id"]))
 
 
-def _pid_alive(pid) -> bool:
-    try:
-        os.kill(int(pid), 0)
-    except ProcessLookupError:
-        return False
-    except (PermissionError, OSError, ValueError, TypeError):
-        return True  # exists but is not ours, or cannot tell
-    return True
-
-
 def effective_status(manifest: dict) -> str:
     """The recorded status, except that a ``running`` run whose process is gone is ``interrupted``."""
     status = manifest.get("status", "running")
     host = manifest.get("host") or {}
     if status == "running" and host.get("hostname") == socket.gethostname():
-        if not _pid_alive(host.get("pid")):
+        if not pid_alive(host.get("pid")):
             return "interrupted"
     return status
 
 
 def _outputs_state(manifest: dict) -> str:
-    """Cheap check of a run's files by size and modification time (``verify`` hashes them)."""
+    """Cheap check of a run's files by size and modification time (``verify`` hashes them).
+
+    "ok" only for a run that completed what it was asked (``complete`` or ``partial``) and whose
+    recorded files are all there, unchanged; a failed, interrupted or incomplete run says so, with
+    the outputs it declared and never wrote (``not written``) and those found damaged.
+    """
     if not manifest.get("_current"):
         return "superseded"
+    status = effective_status(manifest)
+    if status == "interrupted":
+        return "interrupted: no files recorded"
     if not manifest.get("finished"):
         return ""
     study_dir = Path(manifest["_path"]).parent
@@ -95,8 +93,15 @@ def _outputs_state(manifest: dict) -> str:
             missing += 1
         elif path.stat().st_size != rec["size"] or path.stat().st_mtime > finished:
             changed += 1
-    parts = [f"{changed} changed"] if changed else []
+    parts = [f"{status} run"] if status not in ("complete", "partial") else []
+    if manifest.get("end_recorded") is False:
+        parts.append("no files recorded")
+    parts += [f"{changed} changed"] if changed else []
     parts += [f"{missing} missing"] if missing else []
+    not_written = len(manifest.get("missing_outputs") or [])
+    parts += [f"{not_written} not written"] if not_written else []
+    damaged = len(manifest.get("damaged_outputs") or [])
+    parts += [f"{damaged} damaged"] if damaged else []
     return ", ".join(parts) or "ok"
 
 

@@ -110,6 +110,15 @@ def tracking_finish(succeeded):
         whole_study=any(job.rule.name == "all" for job in workflow.dag.targetjobs),
         jobs=[_job_record(job) for job in _ours(workflow.dag.jobs)],
     )
+    # finish_run never raises: a full disk or a damaged file is in the manifest, said here in a line
+    for damage in manifest.get("damaged_outputs") or []:
+        print(
+            f"Integrity: {R}/{damage['path']}: {damage['reason']}; not recorded as this run's, "
+            "the run is incomplete: rerun to rebuild it",
+            file=sys.stderr,
+        )
+    if manifest.get("end_error"):
+        print(f"Tracking error: run {manifest['run_id']}: {manifest['end_error']}", file=sys.stderr)
     # after the manifest is written: an MLflow failure is reported, not raised
     if MLFLOW_URI:
         qvm.runs.mlflow.log_run_or_report(manifest, MLFLOW_URI)
