@@ -25,6 +25,7 @@ import yaml
 
 from qvm import runs
 from qvm.cli.main import main
+from qvm.runs import integrity
 from qvm.store import read_table, read_units, write_table
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -468,7 +469,14 @@ def test_manifest_lists_every_output_with_its_hash_and_size(project, second):
     assert second["intermediates"] and all(p.startswith("parts/") for p in second["intermediates"])
     for rel, rec in {**second["outputs"], **second["intermediates"]}.items():
         path = study_dir / rel
-        assert rec == {"sha256": _sha256(path), "size": path.stat().st_size}, rel
+        st = path.stat()
+        assert rec == {
+            "sha256": _sha256(path),
+            "size": st.st_size,
+            "mtime_ns": st.st_mtime_ns,
+            "ctime_ns": st.st_ctime_ns,
+            "written_by": second["run_id"],  # every file written by this run, the study's first
+        }, rel
     written = {
         p.relative_to(study_dir).as_posix()
         for p in study_dir.rglob("*")
@@ -489,8 +497,9 @@ def test_same_config_twice_gives_the_same_data_and_manifests_differing_only_in_t
     assert first["run_id"] != second["run_id"] and first["host"]["workdir"] != second["host"]["workdir"]
     timing = set(runs.STAGE_TIMING_KEYS)
     for key, _, _ in runs.flat_differences(first, second):
-        top = key.split(".")[0]
-        assert top in runs.VOLATILE_KEYS or (top == "stages" and key.rsplit(".", 1)[1] in timing), key
+        top, last = key.split(".")[0], key.rsplit(".", 1)[1]
+        files = top in ("outputs", "intermediates") and last in integrity.FILE_VOLATILE_KEYS
+        assert top in runs.VOLATILE_KEYS or (top == "stages" and last in timing) or files, key
     assert runs.stable_view(first) == runs.stable_view(second)
 
 
