@@ -130,6 +130,22 @@ def test_the_parse_check_moves_damaged_files_aside_and_removes_temp_files(result
     assert integrity.check_study(study).damaged == []  # damaged/ is not checked again
 
 
+def test_files_a_killed_run_rewrote_are_kept_and_attributed_to_it(results):
+    first = _run(results, {"a.parquet": 1.0, "b.parquet": 2.0}, ran=True)
+    killed = runs.start_run(_config(), workflow_dir=ROOT, results_dir=results)  # never finishes
+    study = results / "synth"
+    _table(study / "a.parquet", 5.0)  # its job rewrote a.parquet (a new seed, say), then kill -9
+    _table(study / "b.parquet", 6.0)
+    with open(study / "b.parquet", "r+b") as f:  # ... and b.parquet was truncated since
+        f.truncate(60)
+    check = integrity.check_study(study, repair=False)
+    assert [d.path for d in check.damaged] == ["b.parquet"]  # a.parquet is whole: Snakemake resumes
+    third = _run(results, {"a.parquet": 1.0}, ran=False)
+    assert third["status"] == "complete" and third["previous_run"] == first["run_id"]
+    record = third["outputs"]["a.parquet"]
+    assert record["written_by"] == killed["run_id"] and record["hashed_by"] == third["run_id"]
+
+
 def test_an_untouched_study_is_checked_without_reading_a_file(results, monkeypatch):
     _run(results, {"a.parquet": 1.0, "b.parquet": 2.0}, ran=True)
     monkeypatch.setattr(integrity, "file_sha256", lambda path: pytest.fail(f"hashed {path}"))
@@ -193,7 +209,7 @@ def test_the_lock_note_says_whether_the_holder_is_alive(results):
     holder = integrity.lock_holder(results / "synth", locks)
     assert holder.alive and holder.run_id == m["run_id"] and holder.pid == os.getpid()
     assert "still running" in holder.message() and "do not --unlock" in holder.message()
-    assert "STILL RUNNING" in holder.message(unlocking=True)
+    assert "STILL RUNNING: --unlock refused" in holder.message(unlocking=True)
     gone = subprocess.run(
         [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
     )

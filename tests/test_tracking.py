@@ -497,7 +497,7 @@ def test_same_config_twice_gives_the_same_data_and_manifests_differing_only_in_t
     assert first["run_id"] != second["run_id"] and first["host"]["workdir"] != second["host"]["workdir"]
     timing = set(runs.STAGE_TIMING_KEYS)
     for key, _, _ in runs.flat_differences(first, second):
-        top, last = key.split(".")[0], key.rsplit(".", 1)[1]
+        top, last = key.split(".")[0], key.rsplit(".", 1)[-1]
         files = top in ("outputs", "intermediates") and last in integrity.FILE_VOLATILE_KEYS
         assert top in runs.VOLATILE_KEYS or (top == "stages" and last in timing) or files, key
     assert runs.stable_view(first) == runs.stable_view(second)

@@ -44,6 +44,7 @@ from qvm.runs.common import (
     NOT_OUTPUTS,
     READABLE_FORMATS,
     file_sha256,
+    parse_iso,
     utc_now,
 )
 
@@ -60,6 +61,8 @@ __all__ = [
     "lock_holder",
     "pid_alive",
     "stale_temp_files",
+    "interrupted_runs",
+    "rewritten_by",
 ]
 
 # keys of a file record that differ between two runs writing the same bytes
@@ -149,6 +152,48 @@ def latest_records(study_dir) -> tuple[str | None, dict]:
     return None, {}
 
 
+def interrupted_runs(study_dir, after: str | None) -> list[tuple[str, float]]:
+    """(run id, start [s since the epoch]) of the study's runs that never recorded their end
+    (killed: status ``running`` in ``runs/``) and started after run ``after``, oldest first."""
+    history = Path(study_dir) / HISTORY_DIR
+    found, floor = [], None
+    for path in sorted(history.glob("*.json")) if history.is_dir() else []:
+        m = _read(path)
+        if m is None:
+            continue
+        if m["run_id"] == after:
+            floor = m["started"]
+        elif m.get("status") == "running":
+            found.append((m["run_id"], m["started"]))
+    return [
+        (run, parse_iso(started).timestamp()) for run, started in found if floor is None or started > floor
+    ]
+
+
+def rewritten_by(path: Path, interrupted: list[tuple[str, float]]) -> str | None:
+    """The interrupted run whose job wrote ``path`` (modified after that run started), if the file
+    is whole: a Parquet file with a readable footer, a PNG ending in its IEND chunk; else None.
+
+    Every file of a job reaches its path by a rename once complete (:class:`qvm.store.atomic_path`),
+    so a file that a killed run's job wrote is whole; what a later truncation breaks is caught here.
+    """
+    mtime = path.stat().st_mtime
+    writer = next((run for run, started in reversed(interrupted) if started <= mtime), None)
+    if writer is None:
+        return None
+    if path.suffix == ".parquet" and _footer_problem(path):
+        return None
+    if path.suffix == ".png":
+        with open(path, "rb") as f:
+            f.seek(max(path.stat().st_size - len(_PNG_END), 0))
+            if f.read() != _PNG_END:
+                return None
+    return writer
+
+
+_PNG_END = b"IEND\xaeB`\x82"
+
+
 @dataclass
 class Damage:
     """A damaged file: path in the study folder, why, and where it was moved (None: not moved)."""
@@ -229,6 +274,7 @@ def check_study(study_dir, *, repair: bool = True, now=None) -> IntegrityCheck:
     result = IntegrityCheck(study_dir=str(study_dir), records_of=run_id)
     if not study_dir.is_dir():
         return result
+    interrupted = interrupted_runs(study_dir, run_id)
     for rel, record in records.items():
         path = study_dir / rel
         try:
@@ -237,13 +283,17 @@ def check_study(study_dir, *, repair: bool = True, now=None) -> IntegrityCheck:
             continue  # missing: Snakemake rebuilds it
         result.checked += 1
         if st.st_size != record.get("size"):
-            result.damaged.append(Damage(rel, _size_reason(st.st_size, record)))
+            reason = _size_reason(st.st_size, record)
         elif not _same_stat(st, record):
             result.hashed += 1
-            if file_sha256(path) != record.get("sha256"):
-                result.damaged.append(
-                    Damage(rel, f"its sha256 differs from the one run {record.get('written_by')} recorded")
-                )
+            same = file_sha256(path) == record.get("sha256")
+            reason = (
+                None if same else f"its sha256 differs from the one run {record.get('written_by')} recorded"
+            )
+        else:
+            reason = None
+        if reason and rewritten_by(path, interrupted) is None:  # a killed run's job may have rewritten it
+            result.damaged.append(Damage(rel, reason))
     for path in sorted(study_dir.rglob("*.parquet")):
         rel = path.relative_to(study_dir).as_posix()
         if rel in records or path.name.startswith(".") or _skipped(rel) or not path.is_file():
@@ -294,8 +344,9 @@ class LockHolder:
         if self.alive:
             if unlocking:
                 return (
-                    f"{where} {run}, which is STILL RUNNING: --unlock lets a second run write the "
-                    "files it is writing; wait for it or stop it first"
+                    f"{where} {run}, which is STILL RUNNING: --unlock refused, it would let a second "
+                    "run write the files this one is writing; wait for it or stop it (if you are sure "
+                    "that pid is another process, remove .snakemake/locks/ by hand)"
                 )
             return f"{where} {run}, which is still running: wait for it to end (or stop it); do not --unlock"
         return (

@@ -260,6 +260,11 @@ class _Records:
         self.started_ns = int(parse_iso(manifest["started"]).timestamp() * 1e9)
         self.previous = _previous_records(manifest, study_dir)
         self.study_dir = study_dir
+        self.interrupted = [
+            run
+            for run in integrity.interrupted_runs(study_dir, manifest.get("previous_run"))
+            if run[0] != self.run_id
+        ]
         self.damaged: dict[str, str] = {}
 
     def record(self, path: Path, rel: str, ran: bool) -> dict | None:
@@ -269,9 +274,13 @@ class _Records:
         old = self.previous.get(rel)
         if old is not None:
             record, reason = integrity.carried_record(path, old)
-            if reason:
+            if reason is None:
+                return record
+            writer = integrity.rewritten_by(path, self.interrupted)
+            if writer is None:
                 self.damaged[rel] = reason
-            return record
+                return None
+            return {**integrity.file_record(path, writer), "hashed_by": self.run_id}
         # no finished run recorded it: written by a run killed before its end
         record = integrity.file_record(path, _writer_by_time(self.study_dir, path.stat().st_mtime))
         return {**record, "hashed_by": self.run_id}

@@ -8,13 +8,17 @@
 #
 # Nothing is touched while Snakemake's lock names a file of the study: the run that holds it may be
 # writing them. Then one line says whether that run is alive (its pid, from its "running"
-# manifest) before Snakemake's own lock message suggests --unlock.
+# manifest) before Snakemake's own lock message suggests --unlock; --unlock itself is refused
+# (exit 2) while that run is alive.
 import qvm.runs.integrity
 
 if workflow.is_main_process:
     LOCK_HOLDER = qvm.runs.integrity.lock_holder(R)
+    UNLOCKING = "--unlock" in sys.argv[1:]
     if LOCK_HOLDER is not None:
-        print(LOCK_HOLDER.message(unlocking="--unlock" in sys.argv[1:]), file=sys.stderr)
+        print(LOCK_HOLDER.message(unlocking=UNLOCKING), file=sys.stderr)
+        if UNLOCKING and LOCK_HOLDER.alive:
+            sys.exit(2)
     else:
         for line in qvm.runs.integrity.check_study(
             R, repair=not writes_nothing(sys.argv[1:])
