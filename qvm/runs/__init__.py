@@ -9,8 +9,10 @@ Every workflow run that has jobs for a study writes ``results/<study>/run.json``
    and analyzer that run (:mod:`qvm.runs.provenance`), the targets and the jobs planned;
 2. at the end (``onsuccess``/``onerror``), replaced atomically, with status ``complete``,
    ``partial`` (only some targets were asked for), ``incomplete`` (a declared output is
-   missing) or ``failed`` (a job failed or the run was stopped with Ctrl-C), the end time,
-   every output file with its sha256 and size, the wall time of each stage, headline metrics
+   missing, or a file no longer matches its record) or ``failed`` (a job failed, the run was
+   stopped with Ctrl-C, or its end could not be written), the end time, every output file with
+   its sha256, size and the run that wrote it (a run hashes only what it wrote; other files keep
+   their record: :mod:`~qvm.runs.integrity`), the wall time of each stage, headline metrics
    and the Sobol indices with their ranking. A copy of every finished manifest is kept in
    ``results/<study>/runs/<run id>.json``.
 
@@ -33,7 +35,9 @@ Modules: :mod:`~qvm.runs.manifest` (:func:`start_run`, :func:`finish_run`),
 and :mod:`~qvm.runs.verify` (:func:`verify_run`, ``qvm runs verify``: a run's files against
 its manifest); :mod:`~qvm.runs.common` holds what they share. :mod:`~qvm.runs.mlflow` logs a
 finished run to MLflow (config key ``mlflow_tracking_uri``, ``qvm runs export-mlflow``) and
-:mod:`~qvm.runs.progress` reports the progress of long batches of runs in their logs.
+:mod:`~qvm.runs.progress` reports the progress of long batches of runs in their logs;
+:mod:`~qvm.runs.integrity` checks a study's files against their records before any job reads
+them (damaged files moved aside and rebuilt) and says whether the run holding a lock is alive.
 
 Units: metrics are in SI units as in :mod:`qvm.measures.outputs` (accelerations [m/s^2], forces [N],
 travel [m], times [s]); wall and CPU times [s]; memory [MiB]; speeds [km/h].
