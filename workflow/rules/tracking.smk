@@ -118,7 +118,10 @@ def tracking_finish(succeeded):
             file=sys.stderr,
         )
     if manifest.get("end_error"):
-        print(f"Tracking error: run {manifest['run_id']}: {manifest['end_error']}", file=sys.stderr)
+        print(
+            f"Tracking error: run {manifest['run_id']}: {manifest['end_error']}",
+            file=sys.stderr,
+        )
     # after the manifest is written: an MLflow failure is reported, not raised
     if MLFLOW_URI:
         qvm.runs.mlflow.log_run_or_report(manifest, MLFLOW_URI)
