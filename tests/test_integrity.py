@@ -61,15 +61,15 @@ def _table(path: Path, value: float) -> str:
     return str(path)
 
 
-def _run(results: Path, files: dict, *, ran: bool, succeeded=True, study="synth"):
+def _run(results: Path, files: dict, *, ran: bool, succeeded=True, study="synth", targets=("all",)):
     """One run of a synthetic study: write ``files`` (path: value) if ``ran``, then finish."""
-    m = runs.start_run(_config(study), workflow_dir=ROOT, results_dir=results)
+    m = runs.start_run(_config(study), workflow_dir=ROOT, results_dir=results, targets=targets)
     outputs = []
     for rel, value in files.items():
         path = results / study / rel
         outputs.append(_table(path, value) if ran else str(path))
     job = {"rule": "tables", "name": "tables", "outputs": outputs, "ran": ran}
-    return runs.finish_run(m, succeeded=succeeded, whole_study=True, jobs=[job])
+    return runs.finish_run(m, succeeded=succeeded, whole_study=targets == ("all",), jobs=[job])
 
 
 @pytest.fixture
@@ -101,6 +101,23 @@ def test_a_file_changed_after_its_run_is_never_recorded_as_valid(results):
     assert damage["path"] == "a.parquet" and first["run_id"] in damage["reason"]
     check = runs.verify_run("synth", results)
     assert not check.ok and "FAILED" in str(check)
+
+
+def test_a_run_of_some_targets_keeps_the_records_of_the_other_files(results):
+    first = _run(results, {"a.parquet": 1.0, "b.parquet": 2.0}, ran=True)
+    partial = _run(results, {"a.parquet": 3.0}, ran=True, targets=("a.parquet",))
+    assert partial["status"] == "partial" and set(partial["outputs"]) == {"a.parquet"}
+    run_id, records = integrity.latest_records(results / "synth")
+    assert run_id == partial["run_id"]
+    assert records["a.parquet"]["written_by"] == partial["run_id"]
+    assert records["b.parquet"]["written_by"] == first["run_id"]  # from the run of the whole study
+    b = results / "synth" / "b.parquet"
+    before = b.stat()
+    _table(b, 8.0)  # forged after the partial run, size and modification time restored
+    os.utime(b, ns=(before.st_atime_ns, before.st_mtime_ns))
+    assert [d.path for d in integrity.check_study(results / "synth", repair=False).damaged] == ["b.parquet"]
+    last = _run(results, {"b.parquet": 2.0}, ran=False, targets=("b.parquet",))
+    assert last["status"] == "incomplete" and [d["path"] for d in last["damaged_outputs"]] == ["b.parquet"]
 
 
 def test_the_parse_check_moves_damaged_files_aside_and_removes_temp_files(results):

@@ -140,16 +140,21 @@ def _finished_manifests_newest_first(study_dir: Path):
 
 
 def latest_records(study_dir) -> tuple[str | None, dict]:
-    """(run id, records by path) of the newest finished manifest of a study that recorded its end.
+    """(run id of the newest finished manifest, the newest record of each file) of a study.
 
-    Records of manifests before ``written_by`` existed are attributed to that manifest's run.
+    Manifests that recorded their end are read newest first, down to the newest run of the whole
+    study (target ``all``): a run of some targets only records the files of its jobs, the others
+    keep the record of the run before. Records of manifests before ``written_by`` existed are
+    attributed to that manifest's run.
     """
+    newest, merged = None, {}
     for m in _finished_manifests_newest_first(Path(study_dir)):
-        records = {**(m.get("outputs") or {}), **(m.get("intermediates") or {})}
-        return m["run_id"], {
-            rel: {**rec, "written_by": rec.get("written_by", m["run_id"])} for rel, rec in records.items()
-        }
-    return None, {}
+        newest = newest or m["run_id"]
+        for rel, rec in {**(m.get("outputs") or {}), **(m.get("intermediates") or {})}.items():
+            merged.setdefault(rel, {**rec, "written_by": rec.get("written_by", m["run_id"])})
+        if "all" in ((m.get("invocation") or {}).get("targets") or []):
+            break
+    return newest, merged
 
 
 def interrupted_runs(study_dir, after: str | None) -> list[tuple[str, float]]:

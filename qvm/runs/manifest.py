@@ -224,19 +224,6 @@ def _stage(job: dict) -> dict:
     return record
 
 
-def _previous_records(manifest: dict, study_dir: Path) -> dict:
-    """Records of the run before this one (``previous_run``), written_by filled in."""
-    previous = manifest.get("previous_run")
-    path = study_dir / HISTORY_DIR / f"{previous}.json"
-    if not previous or not path.is_file():
-        return {}
-    m = read_manifest(path)
-    return {
-        rel: {**rec, "written_by": rec.get("written_by", previous)}
-        for rel, rec in {**(m.get("outputs") or {}), **(m.get("intermediates") or {})}.items()
-    }
-
-
 def _writer_by_time(study_dir: Path, mtime: float) -> str | None:
     """The run of the study that started last before ``mtime`` [s]: who wrote a file no run recorded
     (a run killed before its end wrote it)."""
@@ -258,7 +245,7 @@ class _Records:
     def __init__(self, manifest: dict, study_dir: Path):
         self.run_id = manifest["run_id"]
         self.started_ns = int(parse_iso(manifest["started"]).timestamp() * 1e9)
-        self.previous = _previous_records(manifest, study_dir)
+        self.previous = integrity.latest_records(study_dir)[1]  # this run is not finished: not among them
         self.study_dir = study_dir
         self.interrupted = [
             run
