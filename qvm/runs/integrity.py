@@ -7,7 +7,7 @@ for the files its own jobs wrote during the run; every other file keeps the reco
 that wrote it, carried from manifest to manifest (:func:`carried_record`).
 
 At the start of every workflow run (the Snakefile's parse, ``workflow/rules/integrity.smk``)
-:func:`check_study` compares the study's files with the newest finished manifest's records:
+:func:`check_study` compares the study's files with their records (:func:`latest_records`):
 
 * a file whose size differs from its record, or whose times differ and whose sha256 then differs
   too, is *damaged* (truncated, overwritten, edited): it is moved to
