@@ -368,3 +368,6 @@ def test_a_held_lock_is_named_with_whether_its_run_is_alive(copy):
     run = _snakemake(copy, "-n")
     assert "Lock: Snakemake's lock on results/micro/ is held by run 20990101T000000Z-abcdef" in run.stderr
     assert "still running" in run.stderr and "do not --unlock" in run.stderr
+    unlock = _snakemake(copy, "--unlock")
+    assert unlock.returncode == 2 and "--unlock refused" in unlock.stderr
+    assert (locks / "0.output.lock").is_file()  # the live run's lock stays
