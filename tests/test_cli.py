@@ -203,7 +203,8 @@ def test_json_prints_one_object_per_speed_with_every_metric(capsys):
 def test_simulate_defaults_are_the_schemas():
     args = build_parser().parse_args(["simulate"])
     assert args.dt == schemas.default("config", "simulation", "dt")
-    assert args.duration == schemas.default("config", "simulation", "duration")
+    assert args.duration is None  # the schema's duration, or to the end of a profile CSV:
+    # test_a_profile_is_simulated_to_its_end_by_default (tests/test_cli_ride.py)
     assert args.tire == "linear"  # the paper's tyre
     assert (
         args.speed is None

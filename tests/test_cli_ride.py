@@ -3,6 +3,7 @@ the ride measures), ``qvm ride`` (spectral), ``qvm iri``, and what they refuse o
 
 import json
 import re
+import types
 
 import numpy as np
 import pytest
@@ -30,6 +31,13 @@ def _json(capsys, argv):
     assert main(argv) == 0
     captured = capsys.readouterr()
     return json.loads(captured.out), captured.err
+
+
+def _iri_json(capsys, argv):
+    """``qvm iri --json``'s segments, warnings and stderr."""
+    printed, err = _json(capsys, argv)
+    assert set(printed) == {"segments", "warnings"}
+    return printed["segments"], printed["warnings"], err
 
 
 def _table(stdout, first_label):
@@ -176,12 +184,76 @@ def test_offset_and_moving_average_options_reach_the_profile(tmp_path, capsys):
 
 def test_a_run_that_leaves_a_measured_road_warns(tmp_path, capsys):
     path = _profile(tmp_path, [0.0, 5.0, 10.0], [0.0, 0.01, 0.02])
-    assert main(["simulate", "--road", str(path), "--speed", "30", "--json"]) == 0
+    assert main(["simulate", "--road", str(path), "--speed", "30", "--duration", "12", "--json"]) == 0
     err = capsys.readouterr().err
     assert err.startswith(f"qvm simulate: warning: {path}: the run covers 100 m (12 s at 30 km/h)")
     assert "leaves the road after 10 m (t = 1.2 s)" in err and "the last height, 0.02 m, is held" in err
     assert main(["simulate", "--road", str(path), "--speed", "30", "--duration", "end", "--json"]) == 0
     assert "warning" not in capsys.readouterr().err
+
+
+def test_a_profile_is_simulated_to_its_end_by_default(tmp_path, capsys):
+    """A 500 m profile at 30 km/h: 60 s by default, where the study default's 12 s covered 100 m."""
+    x = np.arange(0.0, 500.001, 0.5)
+    path = _profile(tmp_path, x, 0.005 * np.sin(2 * np.pi * x / 7.0))
+    rows, err = _json(capsys, ["simulate", "--road", str(path), "--speed", "30", "--json"])
+    assert "qvm simulate: 30 km/h over the whole profile (500 m): 60 s; --duration SECONDS for less" in err
+    result = simulate(LAJQI2012, SampledProfile.from_csv(path), 30, duration=60.0)
+    assert rows[0]["max_travel"] == float(result.metrics["max_travel"][0])
+    # a shorter run, asked for, says how much of the profile it covers
+    _, err = _json(capsys, ["simulate", "--road", str(path), "--speed", "30", "--duration", "12", "--json"])
+    assert f"qvm simulate: 12 s at 30 km/h cover 100 m of the 500 m profile {path} (20 %)" in err
+    assert "--duration end runs to its end" in err and "warning" not in err
+    # the paper's bumps keep the study default (12 s): no line about the road's extent
+    rows, err = _json(capsys, ["simulate", "--speed", "30", "--json"])
+    assert "profile" not in err and "road's end" not in err
+
+
+def test_the_first_simulation_says_it_compiles(monkeypatch, capsys):
+    """A cold numba cache (mocked: no kernel compiles here) is announced once on stderr, naming
+    qvm warm-up; a warm one says nothing."""
+    import qvm.solve.warm
+
+    calls = []
+
+    def fake_simulate(spec, road, speed, **options):  # the solver itself would compile
+        calls.append(speed)
+        return types.SimpleNamespace(metrics={name: np.zeros(1) for name in METRIC_UNITS})
+
+    monkeypatch.setattr(qvm.solve, "simulate", fake_simulate)
+    monkeypatch.setattr(qvm.solve.warm, "cold_kernels", lambda *args, **kwargs: ["exact_kernel"])
+    assert main(["simulate", "--speed", "20", "40", "--duration", "1", "--json"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("compiling the solver (exact_kernel) with numba, once per installation") == 1
+    assert "`qvm warm-up` compiles ahead of time" in err
+    monkeypatch.setattr(qvm.solve.warm, "cold_kernels", lambda *args, **kwargs: [])
+    assert main(["simulate", "--speed", "20", "--duration", "1", "--json"]) == 0
+    assert "compiling" not in capsys.readouterr().err
+    assert calls == [20, 40, 20]
+
+
+def test_the_cache_probe_names_the_kernels_a_run_needs(monkeypatch):
+    """cold_kernels asks the cache of the kernels of the resolved method (mocked cache state)."""
+    import qvm.solve.warm as warm
+
+    cached = set()
+    monkeypatch.setattr(warm, "is_cached", lambda kernel: kernel.__name__ in cached)
+    assert warm.cold_kernels(LAJQI2012) == ["exact_kernel"]
+    assert warm.cold_kernels(LAJQI2012, "liftoff", keep_states=True) == ["exact_kernel", "fill_channels"]
+    assert warm.cold_kernels(LAJQI2012, method="rk4") == ["_rk4_kernel"]
+    assert warm.cold_kernels(LAJQI2012, method="DOP853") == []
+    cached.update({"exact_kernel", "fill_channels"})
+    assert warm.cold_kernels(LAJQI2012, keep_states=True) == []
+
+
+def test_warm_up_compiles_through_the_warm_module(monkeypatch, capsys):
+    import qvm.solve.warm
+
+    monkeypatch.setattr(qvm.solve.warm, "warm", lambda: 12.3)  # the compile itself: make's step
+    assert main(["warm-up"]) == 0
+    err = capsys.readouterr().err
+    assert "qvm warm-up: compiling the solver's kernels with numba" in err
+    assert "qvm warm-up: the solver's kernels are ready (12 s)" in err
 
 
 def test_heights_in_millimetres_warn(tmp_path, capsys):
@@ -262,8 +334,8 @@ def test_ride_refuses_what_is_not_the_linear_model(vehicle_file, capsys, case):
 def test_iri_json_and_the_reference_profile(data_dir, capsys):
     path = data_dir / "iri" / "sine_5m.csv"
     known = float(re.search(r"IRI = .* = ([0-9.]+) m/km", path.read_text()).group(1))
-    rows, _ = _json(capsys, ["iri", "--road", str(path), "--segment-length", "100", "--json"])
-    assert rows == iri(SampledProfile.from_csv(path), 100.0).records()
+    rows, notes, _ = _iri_json(capsys, ["iri", "--road", str(path), "--segment-length", "100", "--json"])
+    assert rows == iri(SampledProfile.from_csv(path), 100.0).records() and notes == []
     assert [(row["start"], row["end"]) for row in rows] == [(0, 100), (100, 200)]
     # steady state: the analytic value within 0.1 % (test_iri.py); the first segment holds the
     # start from the 11 m initial slope, a few per mille off
@@ -275,10 +347,24 @@ def test_iri_json_and_the_reference_profile(data_dir, capsys):
     assert [float(cell) for cell in printed[1]] == pytest.approx([100, 200, rows[1]["iri"]], rel=PRINTED_RTOL)
 
 
+def test_iri_of_a_sparse_profile_warns_on_stderr_and_in_the_json(tmp_path, capsys):
+    """Issue 23: a profile sampled every 50-100 m reported one or two segments of ten, silently."""
+    x = np.concatenate([[0.0], np.cumsum(np.random.default_rng(8).uniform(50.0, 100.0, 30))])
+    x = np.append(x[x < 1000.0], 1000.0)
+    path = _profile(tmp_path, x, 0.01 * np.sin(x / 37.0))
+    rows, notes, err = _iri_json(capsys, ["iri", "--road", str(path), "--segment-length", "100", "--json"])
+    assert len(rows) == 10  # every segment: its boundaries are points of the irregular profile
+    assert len(notes) == 1 and notes[0].startswith(f"{path}: samples up to ")
+    assert "the IRI does not see the roughness between samples" in notes[0]
+    assert f"qvm iri: warning: {notes[0]}" in err
+    assert main(["iri", "--road", str(path), "--segment-length", "100"]) == 0  # the table warns too
+    assert "qvm iri: warning:" in capsys.readouterr().err
+
+
 def test_iri_of_an_offset_profile_in_the_files_distances(tmp_path, capsys):
     x = 1000.0 + np.arange(801) * 0.05
     path = _profile(tmp_path, x, 0.002 * np.sin(2 * np.pi * x / 4.0))
-    rows, _ = _json(capsys, ["iri", "--road", str(path), "--allow-offset", "--json"])
+    rows, _, _ = _iri_json(capsys, ["iri", "--road", str(path), "--allow-offset", "--json"])
     assert rows[0]["start"] == 1000.0
     assert rows[0]["end"] == pytest.approx(1040.0, abs=1e-9)  # 800 steps of 0.05 m, rounded
 
@@ -288,9 +374,9 @@ def test_iri_initial_state(tmp_path, capsys):
     # transient from rest (--initial zero), below 1 % of it in the second 50 m segment
     x = np.arange(2001) * 0.05
     path = _profile(tmp_path, x, 0.02 * x)
-    rows, _ = _json(capsys, ["iri", "--road", str(path), "--segment-length", "50", "--json"])
+    rows, _, _ = _iri_json(capsys, ["iri", "--road", str(path), "--segment-length", "50", "--json"])
     assert [row["iri"] for row in rows] == pytest.approx([0.0, 0.0], abs=1e-9)
-    rows, _ = _json(
+    rows, _, _ = _iri_json(
         capsys, ["iri", "--road", str(path), "--segment-length", "50", "--initial", "zero", "--json"]
     )
     assert rows == iri(SampledProfile.from_csv(path), 50.0, initial="zero").records()

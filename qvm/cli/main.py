@@ -11,6 +11,9 @@
     Validates a study config and its vehicle file and prints the resolved config.
 ``qvm runs``
     Lists, compares and verifies tracked workflow runs and logs them to MLflow (:mod:`qvm.runs`).
+``qvm warm-up``
+    Compiles the solver's kernels into numba's cache once (:mod:`qvm.solve.warm`), as ``make``
+    does after installing; a ``qvm simulate`` that would compile first says so.
 
 Errors go to stderr with the file (or flag), the key and the rule, and exit with status 2;
 warnings (an implausible vehicle parameter or road height, a run that leaves a measured road)
@@ -31,7 +34,7 @@ from qvm import schemas
 from qvm.cli import optimize, ride, roads
 from qvm.cli.common import check_speeds, default_speeds, format_table, warn
 from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
-from qvm.road import ISO8608Road, RoadError, SineInTime
+from qvm.road import KMH, ISO8608Road, RoadError, SampledProfile, SineInTime
 from qvm.study.config import load_config, locate_vehicle
 from qvm.vehicle.parameters import LAJQI2012, VehicleFileError, load_vehicle
 
@@ -46,7 +49,8 @@ def _simulate_command(args) -> int:
         raise ValueError(
             f"--out {args.out!r}: several speeds need a '{{speed}}' placeholder in the file name"
         )
-    durations = [roads.run_duration(road, speed, args.duration, args.dt, "simulate") for speed in speeds]
+    duration = _default_duration(road) if args.duration is None else args.duration
+    durations = [roads.run_duration(road, speed, duration, args.dt, "simulate") for speed in speeds]
     # the ride measures (computed in the solver loop, at about twice the cost per step): by
     # default on the random road only, where they are the point and a run lasts long enough to settle
     ride_on = args.comfort or isinstance(road, ISO8608Road)
@@ -56,17 +60,17 @@ def _simulate_command(args) -> int:
     from qvm.runs.progress import Progress  # pandas (qvm.runs): not for qvm check or --help
     from qvm.solve import simulate  # numba only for the command that simulates
 
+    _say_if_compiling(spec, args)
     progress = Progress(len(speeds), "qvm simulate")  # a line every 10 s when many speeds take long
     rows = []
-    for speed, duration in zip(speeds, durations, strict=True):
-        if args.duration == roads.END:
-            print(f"qvm simulate: {speed:g} km/h to the road's end: {duration:g} s", file=sys.stderr)
+    for speed, run_time in zip(speeds, durations, strict=True):
+        _say_how_far(road, speed, run_time, args.duration)
         result = simulate(
             spec,
             road,
             speed,
             dt=args.dt,
-            duration=duration,
+            duration=run_time,
             method=args.method,
             keep_states=args.out is not None,
             tire=args.tire,
@@ -90,6 +94,49 @@ def _simulate_command(args) -> int:
             print(f"\nride measures after the first {settle:.4g} s (settling time)")
             print(format_table(rows, RIDE_METRIC_UNITS))
     return 0
+
+
+def _default_duration(road):
+    """``--duration`` when not given: a profile CSV to its end, any other road the study default's."""
+    if isinstance(road, SampledProfile):
+        return roads.END
+    return schemas.default("config", "simulation", "duration")
+
+
+def _say_how_far(road, speed, run_time, asked) -> None:
+    """One line on stderr: a run to the road's end, or the part of a profile a run covers."""
+    if speed is None:
+        return
+    profile = isinstance(road, SampledProfile)
+    if asked == roads.END:
+        print(f"qvm simulate: {speed:g} km/h to the road's end: {run_time:g} s", file=sys.stderr)
+    elif asked is None and profile:
+        print(
+            f"qvm simulate: {speed:g} km/h over the whole profile ({road.length:g} m): {run_time:g} s; "
+            "--duration SECONDS for less",
+            file=sys.stderr,
+        )
+    elif profile and speed * KMH * run_time < road.length * (1 - 1e-9):
+        covered = speed * KMH * run_time
+        print(
+            f"qvm simulate: {run_time:g} s at {speed:g} km/h cover {covered:.6g} m of the {road.length:g} m "
+            f"profile {road.where} ({100 * covered / road.length:.3g} %); --duration {roads.END} runs to its end",
+            file=sys.stderr,
+        )
+
+
+def _say_if_compiling(spec, args) -> None:
+    """Say so when the run will compile solver kernels first (no cache yet: a fresh install)."""
+    from qvm.solve.warm import cold_kernels  # numba, as qvm.solve: only for the command that simulates
+
+    cold = cold_kernels(spec, args.tire, args.method, keep_states=args.out is not None)
+    if cold:
+        print(
+            f"qvm simulate: compiling the solver ({', '.join(cold)}) with numba, once per installation: "
+            "this first run takes about half a minute to a minute, the next ones start at once "
+            "(`qvm warm-up` compiles ahead of time, as `make` does)",
+            file=sys.stderr,
+        )
 
 
 def _write_series(result, pattern, spec, road, speed):
@@ -185,6 +232,30 @@ def _add_runs_parser(subparsers) -> None:
     export.set_defaults(func=_runs_export_mlflow_command)
 
 
+def _warm_up_command(args) -> int:
+    from qvm.solve.warm import warm  # numba: compiling is the point
+
+    print(
+        "qvm warm-up: compiling the solver's kernels with numba (once per installation) ...", file=sys.stderr
+    )
+    print(f"qvm warm-up: the solver's kernels are ready ({warm():.0f} s)", file=sys.stderr)
+    return 0
+
+
+def _add_warm_up_parser(subparsers) -> None:
+    subparsers.add_parser(
+        "warm-up",
+        help="compile the solver's kernels into numba's cache once, ahead of the first simulation",
+        description="Compile the solver's kernels (numba) for the paper's vehicle and its study: the exact "
+        "kernel with every tyre model and its channels, and the RK4 kernel (qvm.solve.warm), into numba's "
+        "on-disk cache, as `make` does after installing (python -m qvm.solve.warm). Run it once after "
+        "pip install: the first qvm simulate, snakemake study or test then starts at once instead of "
+        "compiling for about half a minute. A vehicle with nonlinear elements compiles its events "
+        "kernel on its first use. The cache follows numba's rules: NUMBA_CACHE_DIR if set, else the "
+        "package's __pycache__, else the user's cache folder.",
+    ).set_defaults(func=_warm_up_command)
+
+
 def _check_command(args) -> int:
     config = load_config(*args.config)
     print(f"# {', '.join(args.config)}: valid; vehicle file {locate_vehicle(config, *args.config)}")
@@ -243,9 +314,9 @@ def _add_simulate_parser(subparsers, tires) -> None:
     sim.add_argument(
         "--duration",
         type=roads.duration,
-        default=duration,
-        help=f"simulated time [s] (default {duration:g}), or '{roads.END}': to the end of the road at each "
-        "speed (road length / speed, down to a whole step)",
+        help=f"simulated time [s], or '{roads.END}': to the end of the road at each speed (road length / "
+        f"speed, down to a whole step); default: {roads.END} on a profile CSV (the whole profile), "
+        f"{duration:g} s on any other road",
     )
     ride.add_ride_measure_arguments(sim)
     sim.add_argument(
@@ -279,6 +350,7 @@ def build_parser() -> argparse.ArgumentParser:
     optimize.add_optimize_parser(sub, tires)
     _add_check_parser(sub)
     _add_runs_parser(sub)  # qvm runs [compare A B | verify RUN | export-mlflow RUN]
+    _add_warm_up_parser(sub)
     return parser
 
 

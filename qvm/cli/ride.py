@@ -16,12 +16,13 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 
 from qvm.cli import roads
-from qvm.cli.common import check_speeds, default_speeds, format_table
+from qvm.cli.common import check_speeds, default_speeds, format_table, warn
 from qvm.measures import comfort
 from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
-from qvm.measures.iri import INITIAL_LENGTH, INITIAL_STATES
+from qvm.measures.iri import INITIAL_LENGTH, INITIAL_STATES, IRIWarning
 from qvm.measures.spectral import STATIONARY_METRICS, settling_time, stationary_rms
 from qvm.road import RoadError
 from qvm.vehicle.parameters import LAJQI2012, load_vehicle
@@ -168,11 +169,19 @@ def _iri_command(args) -> int:
             f"--initial-length {args.initial_length:g}: must be > 0 m (the standard's is {INITIAL_LENGTH:g} m)"
         )
     profile = roads.profile_from_args(args, "iri")
-    records = iri(
-        profile, args.segment_length, initial=args.initial, initial_length=args.initial_length
-    ).records()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", IRIWarning)
+        result = iri(profile, args.segment_length, initial=args.initial, initial_length=args.initial_length)
+    notes = []
+    for found in caught:  # the IRI's own warnings on stderr and in the JSON; any other as usual
+        if issubclass(found.category, IRIWarning):
+            notes.append(str(found.message))
+            warn("iri", found.message)
+        else:
+            warnings.warn_explicit(found.message, found.category, found.filename, found.lineno)
+    records = result.records()
     if args.json:
-        print(json.dumps(records))
+        print(json.dumps({"segments": records, "warnings": notes}))
     else:
         print(f"{args.road}: IRI (ASTM E1926) per segment")
         print(format_table(records, IRI_UNITS, first="start", first_label="start [m]"))
@@ -187,7 +196,11 @@ def add_iri_parser(subparsers) -> None:
         description="The IRI of a measured profile by ASTM E1926 / World Bank TP-46 (qvm.measures.iri): the "
         "Golden Car at 80 km/h over the profile smoothed by the 250 mm moving average, initial state "
         "from the mean slope of the first 11 m (--initial), the standard's sample average per segment [m/km]. "
-        "Segments start at the profile's first sample, in the file's distances.",
+        "An irregularly sampled profile is the piecewise-linear profile through its samples, with the "
+        "exact 250 mm average and the exact step over each interval (no resampling). "
+        "Segments start at the profile's first sample, in the file's distances. Warns when the samples "
+        "lie more than 0.5 m apart (a quarter of the Golden Car's wheel-hop wavelength) or a segment "
+        "holds no sample.",
     )
     parser.add_argument(
         "--road", required=True, help="profile CSV with header 'distance,height' [m], >= 11 m"
@@ -215,6 +228,9 @@ def add_iri_parser(subparsers) -> None:
     )
     roads.add_profile_arguments(parser, moving_average=False)  # the IRI applies its own average
     parser.add_argument(
-        "--json", action="store_true", help="print JSON: a list of {start, end, iri} [m, m, m/km]"
+        "--json",
+        action="store_true",
+        help="print JSON: {segments: a list of {start, end, iri} [m, m, m/km], warnings: the warnings "
+        "printed to stderr (samples too far apart, segments without samples), a list of strings}",
     )
     parser.set_defaults(func=_iri_command)

@@ -29,7 +29,7 @@ from numba.core.caching import (
     UserWideCacheLocator,
 )
 
-__all__ = ["KERNEL_SOURCES", "NumbaCacheWarning", "kernel_jit", "sources_digest"]
+__all__ = ["KERNEL_SOURCES", "NumbaCacheWarning", "is_cached", "kernel_jit", "sources_digest"]
 
 _PACKAGE = Path(__file__).resolve().parent.parent  # the qvm package folder
 # files of the qvm package whose code or constants a cached kernel may compile in (tested:
@@ -114,3 +114,19 @@ def kernel_jit(**options):
         return dispatcher
 
     return decorate
+
+
+def is_cached(dispatcher) -> bool:
+    """Whether numba's on-disk cache holds the kernel compiled from today's sources (any signature).
+
+    Reads the cache's index only (numba's ``IndexDataCacheFile``, a private member): a missing
+    index, one of another numba version or another :func:`sources_digest` counts as not cached,
+    as does any failure to read it (the kernel is then compiled on its first call, as always).
+    """
+    cache = getattr(dispatcher, "_cache", None)
+    if not isinstance(cache, _FunctionCache):
+        return False
+    try:
+        return bool(cache._cache_file._load_index())
+    except Exception:  # a damaged index: load_overload compiles again, so it is not cached
+        return False
