@@ -117,7 +117,7 @@ def test_road_file(tmp_path, data_dir, capsys):
         main(["simulate", "--road", str(data_dir / "step_road.csv"), "--speed", "10", "--out", str(out)]) == 0
     )
     frame = read_table(out)
-    assert len(frame) == 12001
+    assert len(frame) == 36001  # a profile CSV runs to its end by default: 100 m at 10 km/h, 36 s
     distance = frame["t"].to_numpy() * 10 / 3.6
     np.testing.assert_allclose(
         frame["z_r"], np.interp(distance, [0, 1, 1.01, 100], [0, 0, 0.05, 0.05]), rtol=0, atol=1e-15
