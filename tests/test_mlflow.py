@@ -130,6 +130,42 @@ def test_the_tiny_study_logs_one_finished_run_that_mlflow_reads_back(logged, sto
 
 
 @pytest.mark.slow
+def test_a_complete_study_with_a_tracking_uri_names_export_mlflow(logged, project, store):
+    """Nothing to be done: Snakemake calls no handler, and the call says how to log the last run."""
+    _, manifest = logged
+    run = _snakemake(project, "--config", f"mlflow_tracking_uri={store}")
+    assert run.returncode == 0, run.stderr[-4000:]
+    assert "Nothing to be done" in run.stderr
+    assert (
+        f"qvm: MLflow: no job ran, so nothing was logged to {store}; the study's last run, "
+        f"{manifest['run_id']} (complete), is logged with: qvm runs export-mlflow {manifest['run_id']} "
+        f"--tracking-uri '{store}'"
+    ) in run.stderr
+    assert len(_mlflow_runs(store)[1]) == 1  # still the one run
+    # without a tracking URI, or in a dry run, no word of MLflow
+    for args in ([], ["-n", "--config", f"mlflow_tracking_uri={store}"]):
+        assert "MLflow" not in _snakemake(project, *args).stderr
+
+
+def test_the_hint_names_the_last_finished_run_only(tmp_path):
+    study = tmp_path / "results" / "tiny"
+    assert qvm_mlflow.nothing_ran_hint(study, "sqlite:///x.db") is None  # no run yet
+    study.mkdir(parents=True)
+    (study / "run.json").write_text("{not json")
+    assert qvm_mlflow.nothing_ran_hint(study, "sqlite:///x.db") is None
+    (study / "run.json").write_text(json.dumps({"run_id": "20260101T000000Z-abc123", "status": "failed"}))
+    hint = qvm_mlflow.nothing_ran_hint(study, "https://u:secret@mlflow.example.org")
+    assert "20260101T000000Z-abc123 (failed)" in hint and "secret" not in hint
+    assert (
+        "qvm runs export-mlflow 20260101T000000Z-abc123 --tracking-uri 'https://u:***@mlflow.example.org'"
+        in hint
+    )
+    host = {"hostname": "another-host", "pid": 1}  # running elsewhere: not finished, nothing to log
+    (study / "run.json").write_text(json.dumps({"run_id": "x", "status": "running", "host": host}))
+    assert qvm_mlflow.nothing_ran_hint(study, "sqlite:///x.db") is None
+
+
+@pytest.mark.slow
 def test_a_broken_tracking_uri_keeps_the_study_and_export_logs_it_later(logged, project, store, capsys):
     blocker = project / "not_a_folder"
     blocker.write_text("a file where the store's folder would go\n")

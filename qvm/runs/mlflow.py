@@ -52,6 +52,7 @@ __all__ = [
     "log_run",
     "log_run_or_report",
     "export_run",
+    "nothing_ran_hint",
 ]
 
 CONFIG_KEY = "mlflow_tracking_uri"
@@ -370,6 +371,40 @@ def log_run_or_report(manifest: dict, uri: str, stream=None) -> str | None:
         return None
     print(_done(manifest, uri, mlflow_run_id, changed), file=stream)
     return mlflow_run_id
+
+
+def nothing_ran_hint(study_dir, uri: str) -> str | None:
+    """What to say when a Snakemake call with a tracking URI ran no job ("Nothing to be done").
+
+    Snakemake calls no handler then, so no run is logged: the study's last finished run (its
+    ``run.json``), if any, can be logged with ``qvm runs export-mlflow``, which this names.
+
+    Parameters
+    ----------
+    study_dir : str or Path
+        ``results/<study>``.
+    uri : str
+        The tracking URI in force (shown with its password masked).
+
+    Returns
+    -------
+    str or None
+        The message, or None when the study has no finished run to log (none yet, or one still
+        running, or a ``run.json`` that cannot be read: ``qvm runs verify`` says why).
+    """
+    try:
+        manifest = json.loads((Path(study_dir) / MANIFEST_NAME).read_text())
+        status = effective_status(manifest)
+        run_id = manifest["run_id"]
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+    if status not in MLFLOW_STATUS:
+        return None
+    return (
+        f"qvm: MLflow: no job ran, so nothing was logged to {_shown(uri)}; the study's last run, {run_id} "
+        f"({status}), is logged with: qvm runs export-mlflow {run_id} --tracking-uri '{_shown(uri)}' "
+        "(a run logged before is not logged twice)"
+    )
 
 
 def export_run(ref: str, results_dir="results", uri: str = "") -> str:

@@ -33,7 +33,10 @@
 # every finished manifest is also logged as an MLflow run. The key is taken out of the config
 # here, before any handler runs: where runs are logged (a URI may hold credentials) is not a
 # setting of the study, so it stays out of the manifest's config and its hash. A URI that
-# MLflow would not take, or mlflow not installed, is refused now, before any job.
+# MLflow would not take, or mlflow not installed, is refused now, before any job. When nothing
+# is to be done, Snakemake calls no handler: at exit, a call that started no run names the
+# `qvm runs export-mlflow` command that logs the study's last one (qvm.runs.mlflow.nothing_ran_hint).
+import atexit
 import sys
 from collections import Counter
 
@@ -46,6 +49,21 @@ try:
 except qvm.runs.RunError as exc:
     print(f"Config error: {exc}", file=sys.stderr)
     sys.exit(2)
+
+
+def _hint_if_nothing_ran():
+    try:
+        hint = None
+        if "started" not in TRACKING and not workflow.dryrun:
+            hint = qvm.runs.mlflow.nothing_ran_hint(R, MLFLOW_URI)
+    except Exception:  # a hint at exit must never turn a finished call into a traceback
+        hint = None
+    if hint:
+        print(hint, file=sys.stderr)
+
+
+if MLFLOW_URI and workflow.is_main_process:
+    atexit.register(_hint_if_nothing_ran)
 
 
 def _job_name(job):
@@ -66,6 +84,7 @@ def tracking_start():
     """Write the "running" manifest, unless no job of this run writes into results/<study>/."""
     needrun = _ours(workflow.dag.needrun_jobs())
     ours = any(str(f).startswith(f"{R}/") for job in needrun for f in job.output)
+    TRACKING["started"] = True  # Snakemake had jobs to run: the handlers log this run
     if workflow.touch or not ours:
         return
     TRACKING["needrun"] = {_job_name(job) for job in needrun}
