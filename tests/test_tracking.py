@@ -228,7 +228,7 @@ def test_the_snakemake_internals_of_tracking_smk_exist():
     assert issubclass(DAG, DAGSchedulerInterface) and "needrun_jobs" in vars(DAGSchedulerInterface)
     assert issubclass(Job, JobExecutorInterface) and issubclass(Job, SingleJobExecutorInterface)
     # internals
-    for name in ("dag", "persistence", "touch", "basedir"):
+    for name in ("dag", "persistence", "touch", "basedir", "dryrun", "is_main_process"):
         assert isinstance(inspect.getattr_static(Workflow, name, None), property), (
             f"snakemake {version}: Workflow.{name}"
         )

@@ -22,6 +22,9 @@
 #                          table ran (benchmark tables, where rules have them, give the times)
 #   workflow.touch         --touch runs no job: nothing to record
 #   workflow.configfiles   the config files this run read
+#   workflow.dryrun, workflow.is_main_process
+#                          at exit, a call that ran nothing names export-mlflow (not in a dry run,
+#                          nor in a job's own Snakemake process)
 # Not used, and why: a logger plugin (snakemake-interface-logger-plugins) sees only the jobs
 # that run, not the up-to-date ones nor the resolved config, must be a separate top-level
 # module (snakemake_logger_plugin_<name>) and is on only with --logger, so a run without the
