@@ -31,7 +31,7 @@ class SampledProfile(Road):
     measures the road's distance from the first sample (``offset`` keeps the original start),
     rather than adding a silent flat lead-in. Irregular spacing is allowed: the road is linear
     between samples either way; :meth:`resampled` puts it on a uniform grid by linear
-    interpolation, as :meth:`moving_average` and the IRI need.
+    interpolation, as :meth:`moving_average` needs (the IRI takes an irregular profile as it is).
 
     Parameters
     ----------
