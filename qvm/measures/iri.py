@@ -195,10 +195,15 @@ def golden_car_steps(dx, u0, u1, z0):
     dt = np.asarray(dx, dtype=float) / (IRI_SPEED_KMH * KMH)
     z = lam[None, :] * dt[:, None]
     t = dt[:, None]
+    # (e^z - 1) / l and ((e^z - 1) / l - dt) / l; below |z| = 0.01 the subtraction would cost
+    # up to 1e-14 / |z| of relative precision, so the few such intervals take the series
+    g0 = (np.exp(z) - 1) / lam
+    g1 = (g0 - t) / lam
     small = np.abs(z) < SERIES_BELOW
-    with np.errstate(divide="ignore", invalid="ignore"):
-        g0 = np.where(small, t * (1 + z / 2 + z**2 / 6 + z**3 / 24 + z**4 / 120), np.expm1(z) / lam)
-        g1 = np.where(small, t**2 * (0.5 + z / 6 + z**2 / 24 + z**3 / 120 + z**4 / 720), (g0 - t) / lam)
+    if small.any():
+        zs, ts = z[small], np.broadcast_to(t, z.shape)[small]
+        g0[small] = ts * (1 + zs * (1 / 2 + zs * (1 / 6 + zs * (1 / 24 + zs / 120))))
+        g1[small] = ts**2 * (1 / 2 + zs * (1 / 6 + zs * (1 / 24 + zs * (1 / 120 + zs / 720))))
     slope0, slope1 = np.asarray(u0, dtype=float)[:, None], np.asarray(u1, dtype=float)[:, None]
     forcing = b * (g0 * slope0 + g1 * (slope1 - slope0) / t)
     # w_i = e^(l dt_i) w_{i-1} + f_i, summed in closed form over chunks: with T the time from a
@@ -215,7 +220,7 @@ def golden_car_steps(dx, u0, u1, z0):
         out[first:last] = decay * (w + np.cumsum(forcing[first:last] / decay, axis=0))
         w = out[last - 1]
         first = last
-    return (out @ modes.T).real
+    return np.einsum("ij,kj->ik", out, modes).real  # out @ modes.T, faster for 4 columns
 
 
 def polyline_average(x, y, base_length=MOVING_AVERAGE_BASE):
