@@ -117,7 +117,7 @@ def test_road_file(tmp_path, data_dir, capsys):
         main(["simulate", "--road", str(data_dir / "step_road.csv"), "--speed", "10", "--out", str(out)]) == 0
     )
     frame = read_table(out)
-    assert len(frame) == 12001
+    assert len(frame) == 36001  # a profile CSV runs to its end by default: 100 m at 10 km/h, 36 s
     distance = frame["t"].to_numpy() * 10 / 3.6
     np.testing.assert_allclose(
         frame["z_r"], np.interp(distance, [0, 1, 1.01, 100], [0, 0, 0.05, 0.05]), rtol=0, atol=1e-15
@@ -203,7 +203,8 @@ def test_json_prints_one_object_per_speed_with_every_metric(capsys):
 def test_simulate_defaults_are_the_schemas():
     args = build_parser().parse_args(["simulate"])
     assert args.dt == schemas.default("config", "simulation", "dt")
-    assert args.duration == schemas.default("config", "simulation", "duration")
+    assert args.duration is None  # the schema's duration, or to the end of a profile CSV:
+    # test_a_profile_is_simulated_to_its_end_by_default (tests/test_cli_ride.py)
     assert args.tire == "linear"  # the paper's tyre
     assert (
         args.speed is None
