@@ -92,19 +92,27 @@ def test_a_damaged_cache_entry_is_compiled_again_and_replaced(package_copy):
 
 # qvm modules the kernel modules import for their Python-side helpers only: no compiled code
 # and no constant of theirs is frozen into a kernel (outputs.metrics' as_batch, base.Problem's Road)
-PYTHON_ONLY = {"parameters", "road"}
+PYTHON_ONLY = {"vehicle.parameters", "road"}
 
 
-def _relative_imports(module):
-    """The qvm modules that qvm.<module> imports by relative imports, dotted below qvm."""
+def _qvm_imports(module):
+    """The qvm modules that qvm.<module> imports, dotted below qvm (a package stands for itself)."""
     package = module.split(".")[:-1]
     for node in ast.walk(ast.parse((PACKAGE / f"{module.replace('.', '/')}.py").read_text())):
-        if isinstance(node, ast.ImportFrom) and node.level:
-            base = package[: len(package) - node.level + 1]
-            if node.module:
-                yield ".".join([*base, node.module])
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = ".".join(
+                    package[: len(package) - node.level + 1] + ([node.module] if node.module else [])
+                )
+            elif node.module and (node.module == "qvm" or node.module.startswith("qvm.")):
+                base = node.module.removeprefix("qvm").removeprefix(".")
             else:
-                yield from (".".join([*base, alias.name]) for alias in node.names)
+                continue
+            for alias in node.names:
+                name = f"{base}.{alias.name}" if base else alias.name
+                yield name if (PACKAGE / f"{name.replace('.', '/')}.py").is_file() else base
+        elif isinstance(node, ast.Import):
+            yield from (a.name.removeprefix("qvm.") for a in node.names if a.name.startswith("qvm."))
 
 
 def test_the_digest_covers_every_qvm_module_the_kernel_modules_import():
@@ -114,9 +122,24 @@ def test_the_digest_covers_every_qvm_module_the_kernel_modules_import():
         for p in PACKAGE.glob(pattern)
     }
     kernels = {m for m in covered if "@kernel_jit" in (PACKAGE / f"{m.replace('.', '/')}.py").read_text()}
-    assert {"outputs", "forces", "solve.exact", "solve.events", "solve.foh", "solve.reference"} <= kernels
+    assert {
+        "measures.outputs",
+        "vehicle.forces",
+        "solve.exact",
+        "solve.events",
+        "solve.foh",
+        "solve.reference",
+    } <= kernels
+    imported = set()
     for module in kernels:
-        for name in _relative_imports(module):
+        for name in _qvm_imports(module):
+            imported.add(name)
             assert name in covered or name in PYTHON_ONLY, (
                 f"qvm.{module} imports qvm.{name}, which qvm.kernels.cache.KERNEL_SOURCES does not hash"
             )
+    assert {
+        "kernels.layout",
+        "kernels.cache",
+        "vehicle.model",
+        "measures.columns",
+    } <= imported  # the test reads imports
