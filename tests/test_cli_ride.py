@@ -36,8 +36,12 @@ def _json(capsys, argv):
 def _iri_json(capsys, argv):
     """``qvm iri --json``'s segments, warnings and stderr."""
     printed, err = _json(capsys, argv)
-    assert set(printed) == {"segments", "warnings"}
-    return printed["segments"], printed["warnings"], err
+    assert isinstance(printed, list) and all(
+        set(row) == {"start", "end", "iri", "warnings"} for row in printed
+    )
+    notes = printed[0]["warnings"] if printed else []
+    assert all(row["warnings"] == notes for row in printed)  # the profile's warnings, on every segment
+    return [{k: row[k] for k in ("start", "end", "iri")} for row in printed], notes, err
 
 
 def _table(stdout, first_label):

@@ -180,8 +180,8 @@ def _iri_command(args) -> int:
         else:
             warnings.warn_explicit(found.message, found.category, found.filename, found.lineno)
     records = result.records()
-    if args.json:
-        print(json.dumps({"segments": records, "warnings": notes}))
+    if args.json:  # the fixed list of {start, end, iri}; each segment also carries the warnings
+        print(json.dumps([{**record, "warnings": notes} for record in records]))
     else:
         print(f"{args.road}: IRI (ASTM E1926) per segment")
         print(format_table(records, IRI_UNITS, first="start", first_label="start [m]"))
@@ -230,7 +230,7 @@ def add_iri_parser(subparsers) -> None:
     parser.add_argument(
         "--json",
         action="store_true",
-        help="print JSON: {segments: a list of {start, end, iri} [m, m, m/km], warnings: the warnings "
-        "printed to stderr (samples too far apart, segments without samples), a list of strings}",
+        help="print JSON: a list of {start, end, iri} [m, m, m/km], each with warnings: the warnings "
+        "printed to stderr (samples too far apart, segments without samples), a list of strings",
     )
     parser.set_defaults(func=_iri_command)
