@@ -16,6 +16,7 @@ __all__ = [
     "PAPER_TYRE",
     "TIRE_ORDER",
     "format_metric",
+    "format_number",
     "format_quantity",
     "HEADLINE_METRICS",
     "with_unit",
@@ -153,6 +154,13 @@ def with_unit(text: str, unit: str) -> str:
 def format_quantity(metric: str, value) -> str:
     """``value`` of ``metric`` in its format with its unit (:func:`format_metric`, :func:`with_unit`)."""
     return with_unit(format_metric(metric, value), ALL_METRIC_UNITS.get(metric, ""))
+
+
+def format_number(value) -> str:
+    """A parameter's value as an engineer writes it: whole units from 100 up (35000 N/m, not
+    3.5e+04), four significant digits below."""
+    value = float(value)
+    return f"{value:.0f}" if 100 <= abs(value) < 1e7 else f"{value:.4g}"
 
 
 def tire_order(tires) -> list[str]:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from qvm.measures.columns import ALL_METRIC_UNITS
+from qvm.measures.columns import ALL_METRIC_UNITS, format_number
 from qvm.optimize.evaluate import Evaluator
 from qvm.vehicle.parameters import PARAMETER_UNITS
 
@@ -111,7 +111,7 @@ def place_reference(front_F, reference_F, objectives, feasible=True) -> Placemen
 def _value(name, value):
     unit = PARAMETER_UNITS.get(name) or ALL_METRIC_UNITS.get(name, "")
     unit = "" if unit in ("", "1") else f" {unit}"
-    return f"{name} = {value:.4g}{unit}"
+    return f"{name} = {format_number(value)}{unit}"
 
 
 def verdict(vary, front_X, reference_x, objectives, placement: Placement, knee_index) -> str:
@@ -125,9 +125,14 @@ def verdict(vary, front_X, reference_x, objectives, placement: Placement, knee_i
         ratio = reference_x[j] / X[first, j]
         lo, hi = X[:, j].min(), X[:, j].max()
         where = "above" if reference_x[j] > hi else "below" if reference_x[j] < lo else "within"
+        span = (
+            f"the front's value {format_number(lo)}"
+            if lo == hi
+            else f"the front's range {format_number(lo)}-{format_number(hi)}"
+        )
         parts.append(
             f"reference {_value(name, reference_x[j])} is {ratio:.2g}x the {objectives[0]} optimum "
-            f"({X[first, j]:.4g}) and {where} the front's range {lo:.4g}-{hi:.4g}"
+            f"({format_number(X[first, j])}) and {where} {span}"
         )
     line = "; ".join(parts)
     if placement.by is not None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import textwrap
 
-from qvm.measures.columns import ALL_METRIC_UNITS
+from qvm.measures.columns import ALL_METRIC_UNITS, format_number
 from qvm.plots import layout
 from qvm.vehicle.parameters import PARAMETER_UNITS
 
@@ -120,7 +120,7 @@ def designs_figure(front, decision, path, *, dpi=120):
                 fig.colorbar(points, ax=ax, pad=0.02).set_label(_axis(objectives[1]))
         else:
             ax.scatter(x, front[name], color=FRONT, s=16, zorder=3)
-        ax.axhline(ref[name], color=REFERENCE, ls="--", lw=1.0, label=f"reference {ref[name]:.4g}")
+        ax.axhline(ref[name], color=REFERENCE, ls="--", lw=1.0, label=f"reference {format_number(ref[name])}")
         if decision.get("knee") is not None:
             k = decision["knee"]
             ax.scatter(

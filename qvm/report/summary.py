@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from qvm.measures.columns import ALL_METRIC_UNITS as UNITS
-from qvm.measures.columns import HEADLINE_METRICS, format_metric, tire_order
+from qvm.measures.columns import HEADLINE_METRICS, format_metric, format_number, tire_order
 from qvm.report.optimize import optimize_context
 from qvm.sensitivity.degenerate import DEGENERATE_MODAL_FRACTION, degenerate_metrics, flagged_cases
 from qvm.sensitivity.direction import oat_changes, trend_effects
@@ -55,6 +55,10 @@ def _templates() -> jinja2.Environment:
         autoescape=False,  # Markdown, and HTML tables that pandas has already escaped
     )
     environment.filters["metric"] = lambda value, metric: format_metric(metric, value)
+    # a metric in its format, any other quantity (a parameter) by format_number
+    environment.filters["quantity"] = lambda value, name: (
+        format_metric(name, value) if name in UNITS else format_number(value)
+    )
     # " (+1.23)": a signed effect in the metric's format, or nothing where there is none
     environment.globals["signed"] = _signed
     return environment
