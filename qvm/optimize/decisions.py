@@ -127,7 +127,7 @@ def verdict(vary, front_X, reference_x, objectives, placement: Placement, knee_i
         where = "above" if reference_x[j] > hi else "below" if reference_x[j] < lo else "within"
         span = (
             f"the front's value {format_number(lo)}"
-            if lo == hi
+            if format_number(lo) == format_number(hi)
             else f"the front's range {format_number(lo)}-{format_number(hi)}"
         )
         parts.append(
