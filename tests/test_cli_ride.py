@@ -265,7 +265,7 @@ def test_heights_in_millimetres_warn(tmp_path, capsys):
     for argv in (["simulate", "--speed", "20", "--duration", "5"], ["iri"]):
         assert main([*argv, "--road", str(path), "--json"]) == 0
         err = capsys.readouterr().err
-        assert f"qvm {argv[0]}: warning: {path}: the largest |height| is 5 m" in err
+        assert f"qvm {argv[0]}: warning: {path}: the profile's roughness (RMS height about its 10 m" in err
         assert "heights in millimetres?" in err
 
 

@@ -9,18 +9,18 @@ import pytest
 from SALib.sample import sobol as salib_sample
 from scipy import stats
 
+from qvm.schemas import read_yaml_file
 from qvm.sensitivity.sobol import oat_design, problem_from_spec, sobol_design, sobol_problem
 from qvm.vehicle.distributions import Distribution, output_distribution, wilson_interval
 from qvm.vehicle.parameters import (
     PARAMETER_NAMES,
     VehicleFileError,
     load_vehicle,
-    read_yaml,
     vehicle_from_mapping,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
-BASE = read_yaml((ROOT / "config/vehicles/lajqi2012.yaml").read_text())
+BASE = read_yaml_file(ROOT / "config/vehicles/lajqi2012.yaml")
 MIXED = {
     "k_s": {"dist": "truncnorm", "mean": 55227, "std": 920.45, "lower": 52465.65, "upper": 57988.35},
     "c_d": {"dist": "norm", "mean": 5230, "std": 174.33},

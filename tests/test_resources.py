@@ -226,10 +226,11 @@ def test_a_grouped_vehicle_sizes_the_chunks_by_its_smaller_design(tmp_path):
     """Three groups of five parameters: N (2G + 2) = 8 N runs, not 12 N; the chunk jobs, the
     manifest's sampling record and the disk estimate count the design that is sampled."""
     from qvm.runs.provenance import sampling
+    from qvm.schemas import read_yaml_file
     from qvm.sensitivity.sobol import sobol_design, sobol_problem
-    from qvm.vehicle.parameters import load_vehicle, read_yaml
+    from qvm.vehicle.parameters import load_vehicle
 
-    data = read_yaml((ROOT / "config" / "vehicles" / "lajqi2012.yaml").read_text())
+    data = read_yaml_file(ROOT / "config" / "vehicles" / "lajqi2012.yaml")
     data["groups"] = {"stiffness": ["k_s", "k_t"], "masses": ["m_s", "m_u"]}
     vehicle = tmp_path / "grouped.yaml"
     vehicle.write_text(yaml.safe_dump(data))

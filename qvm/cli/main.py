@@ -7,8 +7,9 @@
     Spectral ride figures on an ISO 8608 road; the IRI of a profile (:mod:`qvm.cli.ride`).
 ``qvm optimize``
     Pareto-optimal and robust suspension design over chosen parameters (:mod:`qvm.cli.optimize`).
-``qvm check CONFIG``
-    Validates a study config and its vehicle file and prints the resolved config.
+``qvm check CONFIG... [--config KEY=VALUE...]``
+    Validates a study as the workflow does (:func:`qvm.stages.checks.resolve`), layered as
+    Snakemake layers it, and prints the resolved config.
 ``qvm runs``
     Lists, compares and verifies tracked workflow runs and logs them to MLflow (:mod:`qvm.runs`).
 ``qvm warm-up``
@@ -35,7 +36,7 @@ from qvm.cli import optimize, ride, roads
 from qvm.cli.common import check_speeds, default_speeds, format_table, warn
 from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
 from qvm.road import KMH, ISO8608Road, RoadError, SampledProfile, SineInTime
-from qvm.study.config import load_config, locate_vehicle
+from qvm.study.config import locate_road_files, locate_vehicle
 from qvm.vehicle.parameters import LAJQI2012, VehicleFileError, load_vehicle
 
 __all__ = ["main"]
@@ -256,9 +257,42 @@ def _add_warm_up_parser(subparsers) -> None:
     ).set_defaults(func=_warm_up_command)
 
 
+def _overrides(given) -> dict:
+    """The ``--config KEY=VALUE`` overrides of ``qvm check``, parsed as Snakemake parses its own."""
+    if not given:
+        return {}
+    if len(given) > 1:
+        warn(
+            "check",
+            f"--config given {len(given)} times: Snakemake keeps only the last ({' '.join(given[-1])}), and "
+            f"so does qvm check; the others are dropped: expected one --config with every KEY=VALUE",
+        )
+    from snakemake.cli import parse_config  # Snakemake's own parser of --config: import on use
+
+    try:
+        return parse_config(given[-1])
+    except ValueError as exc:
+        raise ValueError(
+            f"--config {' '.join(given[-1])}: {exc}; expected KEY=VALUE, e.g. speeds_kmh=[20,40]"
+        ) from None
+
+
 def _check_command(args) -> int:
-    config = load_config(*args.config)
-    print(f"# {', '.join(args.config)}: valid; vehicle file {locate_vehicle(config, *args.config)}")
+    from qvm.stages.checks import resolve  # the workflow's validation path (pandas for the guard)
+    from qvm.study.sources import ConfigSources
+
+    overrides = _overrides(args.overrides)
+    sources = ConfigSources.read(args.config, overrides)
+    config = sources.merged()
+    vehicle = None
+    if "vehicle" not in overrides and isinstance(config.get("vehicle"), str):
+        vehicle = locate_vehicle(config, *args.config)  # from the config file's folder up, too
+    road_files = (
+        {} if "road" in overrides or "roads" in overrides else locate_road_files(config, *args.config)
+    )
+    resolve(config, sources, results_dir=args.results, vehicle=vehicle, road_files=road_files)
+    shown = vehicle or config["vehicle"]
+    print(f"# {sources}: valid; vehicle file {shown}")
     print(yaml.safe_dump(config, sort_keys=False), end="")
     return 0
 
@@ -266,20 +300,36 @@ def _check_command(args) -> int:
 def _add_check_parser(subparsers) -> None:
     check = subparsers.add_parser(
         "check",
-        help="validate a study config and its vehicle file; print the resolved config",
-        description="Validate a study config (qvm/schemas/config.schema.yaml, then the cross-key rules) "
-        "and its vehicle file (qvm/schemas/vehicle.schema.yaml), and print the config with the "
-        "schema's defaults filled in as YAML. A relative 'vehicle' path is looked up in the working "
-        "directory first and, if absent there, in the config file's folder and each of its parents "
-        "(the project root, where Snakemake runs, for config/config.yaml). Several files are layered "
-        "as Snakemake layers the Snakefile's config/config.yaml and each --configfile, e.g. "
-        "'qvm check config/config.yaml config/studies/passenger_car.yaml'. Exits 0 if valid, else "
-        "prints the file, the key and the rule broken to stderr and exits 2.",
+        help="validate a study config and its vehicle file as the workflow does; print the resolved config",
+        description="Validate a study as the workflow does before any job (qvm.stages.checks.resolve): "
+        "the config's schema (qvm/schemas/config.schema.yaml), the cross-key rules, the vehicle file "
+        "(qvm/schemas/vehicle.schema.yaml) and road profiles, unit slips (an error unless "
+        "accept_implausible_units: true), and the guard of the study's earlier results. Prints the "
+        "config with the schema's defaults filled in as YAML. Several files are layered as Snakemake "
+        "layers the Snakefile's config/config.yaml and each --configfile, then the --config overrides: "
+        "'qvm check config/config.yaml config/studies/passenger_car.yaml --config study=x "
+        "speeds_kmh=[20,40]'. A relative 'vehicle' path is looked up in the working directory first and, "
+        "if absent there, in the config file's folder and each of its parents. Exits 0 if valid, else "
+        "prints the file (or --config), the key and the rule broken to stderr and exits 2.",
     )
     check.add_argument(
         "config",
         nargs="+",
         help="study config file(s) (YAML), merged in order, e.g. config/config.yaml config/studies/x.yaml",
+    )
+    check.add_argument(
+        "--config",
+        dest="overrides",
+        nargs="+",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override keys as snakemake --config does, after the files, e.g. --config study=x "
+        "'speeds_kmh=[20, 40]' simulation={dt: 0.0005}",
+    )
+    check.add_argument(
+        "--results",
+        default="results",
+        help="the results folder whose <study>/run.json guards the study's vehicle (default: results)",
     )
     check.set_defaults(func=_check_command)
 

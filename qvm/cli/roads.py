@@ -6,7 +6,7 @@ m^3>``, a generated ISO 8608 road (:class:`qvm.road.ISO8608Road`, fixed by ``--r
 (:meth:`qvm.road.SampledProfile.from_csv`, with ``--allow-offset`` and ``--moving-average``).
 A flag that does not fit the road is refused, and so is a run longer than a generated road
 (it repeats beyond its length); a run that leaves a measured profile, whose last height is then
-held, and heights that look like millimetres are warned about.
+held, and a profile whose roughness looks like millimetres are warned about.
 """
 
 from __future__ import annotations
@@ -28,12 +28,12 @@ from qvm.road import (
     SineInTime,
     driven_past_end,
     paper_road,
+    warn_unit_slip,
 )
 
 __all__ = [
     "ISO8608_PREFIX",
     "END",
-    "PLAUSIBLE_MAX_HEIGHT",
     "integer",
     "duration",
     "add_generated_road_arguments",
@@ -47,8 +47,6 @@ __all__ = [
 
 ISO8608_PREFIX = "iso8608:"  # --road iso8608:<class letter or G_d(n0) in m^3>
 END = "end"  # --duration end: run to the end of the road
-# a road profile beyond +-1 m is far rougher than any road class: most likely millimetres [m]
-PLAUSIBLE_MAX_HEIGHT = 1.0
 # (argparse dest, flag) of the options that belong to one kind of road
 REALISATION_FLAGS = (("road_length", "--road-length"), ("seed", "--seed"))
 SPECTRUM_FLAGS = (("waviness", "--waviness"), ("band", "--band"))
@@ -166,19 +164,14 @@ def spectrum_from_args(args) -> ISO8608Spectrum:
 
 
 def profile_from_args(args, command) -> SampledProfile:
-    """The profile CSV of ``--road``, warned about if its heights look like millimetres."""
+    """The profile CSV of ``--road``, warned about if its roughness says millimetres
+    (:func:`qvm.road.warn_unit_slip`)."""
     if is_generated(args.road):
         raise ValueError(f"--road {args.road}: expected a profile CSV with header 'distance,height' [m]")
     profile = SampledProfile.from_csv(
         args.road, allow_offset=args.allow_offset, moving_average=getattr(args, "moving_average", False)
     )
-    largest = float(np.abs(profile.height).max())
-    if largest > PLAUSIBLE_MAX_HEIGHT:
-        warn(
-            command,
-            f"{args.road}: the largest |height| is {largest:g} m, implausible for a road profile "
-            f"(above {PLAUSIBLE_MAX_HEIGHT:g} m); qvm expects metres: heights in millimetres?",
-        )
+    warn_unit_slip(profile, args.road)
     return profile
 
 

@@ -58,7 +58,7 @@ from qvm.road.iso8608 import (
     ISO8608Road,
     ISO8608Spectrum,
 )
-from qvm.road.profile import MOVING_AVERAGE_BASE, SampledProfile
+from qvm.road.profile import MOVING_AVERAGE_BASE, SampledProfile, warn_unit_slip
 
 __all__ = [
     "KMH",
@@ -69,6 +69,7 @@ __all__ = [
     "CosineBumps",
     "SineInTime",
     "SampledProfile",
+    "warn_unit_slip",
     "RoadError",
     "paper_road",
     "MOVING_AVERAGE_BASE",

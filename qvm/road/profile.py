@@ -9,18 +9,40 @@ References
 from __future__ import annotations
 
 import csv
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from qvm.road.base import Road, RoadError, _is_number, _speed_ms
+from qvm.schemas import PlausibilityWarning
 
-__all__ = ["MOVING_AVERAGE_BASE", "SampledProfile"]
+__all__ = [
+    "MOVING_AVERAGE_BASE",
+    "MAX_ABS_HEIGHT",
+    "MAX_DISTANCE",
+    "ROUGHNESS_BASE",
+    "PLAUSIBLE_MAX_ROUGHNESS",
+    "SampledProfile",
+    "warn_unit_slip",
+]
 
 # ASTM E1926, 8.2: base length of the moving average applied to a profile before IRI [m]
 MOVING_AVERAGE_BASE = 0.25
 # sample intervals within this relative slack of their mean count as uniform
 UNIFORM_RTOL = 1e-6
+# the largest |height| and distance a profile may hold: no road rises or falls 10 km, none is
+# 10 000 km long; beyond, a value is a corrupt file (1e300 overflows the solver's states) [m]
+MAX_ABS_HEIGHT = 1.0e4
+MAX_DISTANCE = 1.0e7
+# The unit of a profile is judged from its roughness, not its elevation: a measured profile on a
+# grade or a hill rises metres over its length. Roughness: the RMS of the height about its moving
+# mean over ROUGHNESS_BASE (wavelengths above it, grades and hills, are left out). An ISO 8608
+# road of class H, the roughest, has 0.21 m (class A 1.6 mm, class C 6.4 mm); the same class A
+# road written in millimetres, 1.6 "m". Above PLAUSIBLE_MAX_ROUGHNESS a profile is most likely in
+# millimetres.
+ROUGHNESS_BASE = 10.0  # [m]
+PLAUSIBLE_MAX_ROUGHNESS = 0.5  # [m]
 
 
 class SampledProfile(Road):
@@ -63,10 +85,16 @@ class SampledProfile(Road):
             )
         if x.size < 2:
             raise RoadError(f"{where}: needs at least 2 samples; got {x.size}")
-        for name, arr in (("distance", x), ("height", z)):
+        for name, arr, limit in (("distance", x, MAX_DISTANCE), ("height", z, MAX_ABS_HEIGHT)):
             bad = np.flatnonzero(~np.isfinite(arr))
             if bad.size:
                 raise RoadError(f"{where}: '{name}' must be finite; sample {bad[0]} is {float(arr[bad[0]])}")
+            bad = np.flatnonzero(np.abs(arr) > limit)
+            if bad.size:
+                raise RoadError(
+                    f"{where}: '{name}' of sample {bad[0]} is {float(arr[bad[0]]):g} m; expected |{name}| <= "
+                    f"{limit:g} m (a profile in metres)"
+                )
         steps = np.flatnonzero(np.diff(x) <= 0)
         if steps.size:
             i = steps[0]
@@ -160,6 +188,29 @@ class SampledProfile(Road):
         x = uniform.distance[: smooth.size]
         return SampledProfile(x, smooth, where=self.where, offset=uniform.offset + (k - 1) * dx / 2)
 
+    def roughness(self, base_length=ROUGHNESS_BASE) -> float:
+        """RMS of the height about its moving mean over ``base_length``: the roughness without
+        the grade. [m]
+
+        The mean is taken over whole windows of the profile on a uniform grid (:meth:`resampled`
+        at the median interval); a profile shorter than two windows is taken about its
+        least-squares line instead.
+
+        Parameters
+        ----------
+        base_length : float
+            Window of the moving mean: longer wavelengths count as grade, not roughness. [m]
+        """
+        uniform = self if self.spacing is not None else self.resampled()
+        x, z = uniform.distance, uniform.height
+        k = int(round(base_length / uniform.spacing))
+        if k < 2 or 2 * k > z.size:
+            residual = z - np.polyval(np.polyfit(x, z, 1), x)
+        else:
+            mean = np.convolve(z, np.ones(k) / k, mode="valid")
+            residual = z[(k - 1) // 2 : (k - 1) // 2 + mean.size] - mean
+        return float(np.sqrt(np.mean(residual**2)))
+
     def height_at(self, distance):
         """Road height over distance. [m]"""
         return np.interp(np.asarray(distance, dtype=float), self.distance, self.height)
@@ -173,6 +224,27 @@ class SampledProfile(Road):
 
     def traverse_time(self, speed_kmh=None):
         return self.length / _speed_ms(speed_kmh)
+
+
+def warn_unit_slip(profile: SampledProfile, where=None) -> bool:
+    """Warn (:class:`qvm.schemas.PlausibilityWarning`) if a profile looks written in millimetres.
+
+    Judged from :meth:`SampledProfile.roughness`, not the elevation: a profile whose roughness
+    is above :data:`PLAUSIBLE_MAX_ROUGHNESS` (2.4 times that of an ISO 8608 class H road) is far
+    rougher than any road. Returns whether it warned.
+    """
+    rough = profile.roughness()
+    if rough <= PLAUSIBLE_MAX_ROUGHNESS:
+        return False
+    warnings.warn(
+        f"{where or profile.where}: the profile's roughness (RMS height about its {ROUGHNESS_BASE:g} m "
+        f"moving mean) is {rough:.3g} m, implausible for a road (plausible: up to "
+        f"{PLAUSIBLE_MAX_ROUGHNESS:g} m; an ISO 8608 class H road has 0.21 m); qvm expects metres: "
+        f"heights in millimetres? ({rough:.3g} mm would be {rough / 1000:.3g} m)",
+        PlausibilityWarning,
+        stacklevel=2,
+    )
+    return True
 
 
 def _read_profile_csv(path):

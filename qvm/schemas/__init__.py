@@ -5,6 +5,13 @@
 ``vehicle.schema.yaml``
     The vehicle file (``config/vehicles/*.yaml``): name, source, parameters, ranges, suspension.
 
+:func:`read_yaml_file` (and :func:`read_yaml` for text) is the one reader of qvm's YAML input
+files, study configs and vehicle files alike: PyYAML's safe loader (no ``!!python`` tag builds an
+object) with three refusals it does not make, each a :class:`YamlFileError` of one line naming
+the file and the line: a file that is not UTF-8 text, an alias (``*name``; a few hundred bytes of
+nested aliases expand to gigabytes, and no key of these files needs one) and a key given twice in
+one mapping (YAML keeps the last one silently).
+
 The files are read with :mod:`importlib.resources`, so an installed qvm (``pip install .``, not
 only an editable checkout) validates outside the repository.
 
@@ -29,11 +36,23 @@ import numbers
 import re
 from collections.abc import Mapping
 from importlib import resources
+from pathlib import Path
 
 import jsonschema
 import yaml
 
-__all__ = ["SCHEMA_NAMES", "load", "errors", "default", "describe", "typed_strings"]
+__all__ = [
+    "SCHEMA_NAMES",
+    "PlausibilityWarning",
+    "YamlFileError",
+    "read_yaml",
+    "read_yaml_file",
+    "load",
+    "errors",
+    "default",
+    "describe",
+    "typed_strings",
+]
 
 SCHEMA_NAMES = ("config", "vehicle")
 
@@ -65,6 +84,128 @@ _Validator = jsonschema.validators.extend(
     {"properties": _fill_defaults(_Base.VALIDATORS["properties"])},
     type_checker=_Base.TYPE_CHECKER.redefine_many({"number": _finite_number, "integer": _integer}),
 )
+
+
+class PlausibilityWarning(UserWarning):
+    """A value is valid but implausible for a road vehicle or road, most likely a unit slip.
+
+    Raised by the vehicle files (:mod:`qvm.vehicle.parameters`) and road profiles
+    (:mod:`qvm.road.profile`) alike, so it lives at the bottom layer; a study refuses it unless
+    its config accepts it (``accept_implausible_units``), the command line warns."""
+
+
+class YamlFileError(ValueError):
+    """A YAML input file cannot be read: not text, not YAML, an alias, a key twice; one line."""
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, reading 2.0e5 as a float as YAML 1.2 does (1.1 wants 2.0e+5), and
+    refusing aliases and repeated keys (:func:`read_yaml`)."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.MarkedYAMLError(
+                problem=f"an alias (*{event.anchor}) is not accepted in qvm's input files; "
+                "expected each value written out",
+                problem_mark=event.start_mark,
+            )
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if isinstance(key, (str, int, float, bool)) and key in seen:
+                raise yaml.MarkedYAMLError(
+                    problem=f"key {key!r} appears twice in one mapping (first on line {seen[key] + 1}); "
+                    "expected each key once (YAML would keep the last silently)",
+                    problem_mark=key_node.start_mark,
+                )
+            if isinstance(key, (str, int, float, bool)):
+                seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def _one_line(exc: yaml.YAMLError) -> str:
+    """A YAML error as one line: what broke, and where (line and column, from 1)."""
+    if not isinstance(exc, yaml.MarkedYAMLError):
+        return " ".join(str(exc).split())
+    parts = []
+    for text, mark in ((exc.context, exc.context_mark), (exc.problem, exc.problem_mark)):
+        if text:
+            parts.append(text + (f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""))
+    if "constructor for the tag" in (exc.problem or ""):
+        parts.append("expected plain values (a tag such as !!python builds objects, which qvm does not read)")
+    return " ".join("; ".join(parts).split())
+
+
+def read_yaml(text: str, where: str = "YAML text"):
+    """Parse one YAML document of a qvm input file, safely.
+
+    Parameters
+    ----------
+    text : str
+    where : str
+        Names the source (a file path) in messages.
+
+    Returns
+    -------
+    object
+        What the document holds (None for an empty one): mappings, lists, strings, numbers,
+        booleans, dates, as PyYAML's safe loader builds them.
+
+    Raises
+    ------
+    YamlFileError
+        ``"<where>: not valid YAML: ..."`` on one line: a syntax error, a tag the safe loader has
+        no constructor for (``!!python/...``), an alias, or a key twice in one mapping.
+    """
+    try:
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as exc:
+        raise YamlFileError(f"{where}: not valid YAML: {_one_line(exc)}") from None
+
+
+def read_yaml_file(path, what: str = "YAML file"):
+    """Read and parse a YAML input file with :func:`read_yaml`.
+
+    Parameters
+    ----------
+    path : path-like
+    what : str
+        What the file should be (``"config file"``, ``"vehicle file"``), for the messages.
+
+    Raises
+    ------
+    YamlFileError
+        The file missing or unreadable, not UTF-8 text (a binary file), or what :func:`read_yaml` refuses.
+    """
+    try:
+        data = Path(path).read_bytes()
+    except FileNotFoundError:
+        raise YamlFileError(f"{path}: {what} not found") from None
+    except OSError as exc:
+        raise YamlFileError(f"{path}: cannot read the {what}: {exc.strerror}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise YamlFileError(
+            f"{path}: not a text file: byte {exc.object[exc.start]:#04x} at offset {exc.start} is not "
+            f"UTF-8; expected a {what} in YAML"
+        ) from None
+    if "\x00" in text:
+        raise YamlFileError(
+            f"{path}: not a text file: a NUL byte at offset {text.index(chr(0))}; expected a {what} in YAML"
+        )
+    return read_yaml(text, str(path))
 
 
 @functools.cache

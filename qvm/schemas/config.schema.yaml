@@ -31,6 +31,15 @@ properties:
       (refused otherwise, naming both: the usual cause is a --config vehicle=... without
       study=...); a permission of one run, not a setting of the study, so it is left out of the
       resolved config and its hash.
+  accept_implausible_units:
+    type: boolean
+    default: false
+    description: >-
+      Run although a vehicle parameter or a road profile has a magnitude that looks like a unit
+      slip (a stiffness in kN/m or N/mm, a mass in grams or tonnes, a profile whose roughness says
+      millimetres; qvm.vehicle.parameters.PLAUSIBLE_RANGES, qvm.road.profile.PLAUSIBLE_MAX_ROUGHNESS).
+      Refused otherwise, naming the key, the value and the unit it looks like; with true the
+      study runs and warns. A permission of one run, left out of the resolved config and its hash.
   mlflow_tracking_uri:
     type: string
     default: ""

@@ -80,7 +80,9 @@ def check_baseline(config: dict, where="config", *, replace=False, results_dir="
     )
 
 
-def resolve(config: dict, sources: ConfigSources, *, results_dir="results") -> dict:
+def resolve(
+    config: dict, sources: ConfigSources, *, results_dir="results", vehicle=None, road_files=None
+) -> dict:
     """Type the overrides, validate with defaults, check, and guard the study's results; in place.
 
     Parameters
@@ -92,6 +94,11 @@ def resolve(config: dict, sources: ConfigSources, *, results_dir="results") -> d
         The layers ``config`` was merged from.
     results_dir : path-like
         The ``results/`` folder, where :func:`check_baseline` looks for the study.
+    vehicle : path-like, optional
+        Where the vehicle file is, if not at ``config["vehicle"]`` relative to the working
+        directory (``qvm check`` finds it from the config file's folder too).
+    road_files : dict, optional
+        Road key -> its profile CSV, likewise (:func:`qvm.study.config.locate_road_files`).
 
     Returns
     -------
@@ -110,6 +117,11 @@ def resolve(config: dict, sources: ConfigSources, *, results_dir="results") -> d
     check_roads_layers(config, sources)
     validate_schema(config, where=sources)
     replace = config.pop("replace_results")
-    check_study(config, where=sources)
+    accept = config.pop("accept_implausible_units")  # a permission of this run, as replace_results
+    check_study(config, where=sources, vehicle=vehicle, road_files=road_files, accept_implausible=accept)
+    if vehicle is not None:
+        config_vehicle, config["vehicle"] = config["vehicle"], str(vehicle)
     check_baseline(config, where=sources, replace=replace, results_dir=results_dir)
+    if vehicle is not None:
+        config["vehicle"] = config_vehicle
     return config

@@ -18,7 +18,6 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import pandas as pd
-import yaml
 
 from qvm import schemas
 from qvm.measures.columns import ALL_METRIC_UNITS, format_metric, tire_order
@@ -26,7 +25,7 @@ from qvm.report.summary import render_template
 from qvm.sensitivity.degenerate import degenerate_metrics, flagged_cases
 from qvm.store import read_table
 from qvm.study.config import ConfigError
-from qvm.vehicle.parameters import VehicleFileError, load_vehicle, read_yaml
+from qvm.vehicle.parameters import VehicleFileError, load_vehicle
 
 __all__ = [
     "FLEET_DIR",
@@ -99,9 +98,9 @@ def _vehicle_name(key: str, path: str) -> str:
     if not Path(path).is_file():
         raise ConfigError(f"{key}: expected a vehicle file; {path!r} does not exist")
     try:
-        data = read_yaml(Path(path).read_text())
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{key}: expected a vehicle file; {path!r} is not YAML ({exc})") from None
+        data = schemas.read_yaml_file(path, "vehicle file")
+    except schemas.YamlFileError as exc:
+        raise ConfigError(f"{key}: expected a vehicle file; {exc}") from None
     if isinstance(data, Mapping) and "study" in data:
         raise ConfigError(f"{key}: expected a vehicle file; {path!r} is a study config (it has 'study')")
     try:

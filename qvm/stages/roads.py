@@ -102,7 +102,7 @@ def road_members(config: Mapping, sources) -> list[RoadMember]:
         )
     validate_schema(checked, where=sources)
     checked.pop("replace_results")
-    check_study(checked, where=sources)
+    check_study(checked, where=sources, accept_implausible=checked.pop("accept_implausible_units"))
     members, seen = [], {}
     for name, road in checked["roads"].items():
         prefix = re.sub(r"\W", "_", name)

@@ -15,14 +15,15 @@ merged from several, the one that set the key (``where`` is then a
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import os
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from qvm import schemas
 from qvm.measures.columns import RIDE_METRIC_NAMES
@@ -39,13 +40,16 @@ from qvm.road import (
     road_type,
 )
 from qvm.road.config import file_sha256 as _file_sha256
+from qvm.road.profile import warn_unit_slip
+from qvm.schemas import PlausibilityWarning
+from qvm.sensitivity.sobol import n_sobol_samples
 from qvm.study.errors import ConfigError, _at
-from qvm.study.layout import oat_speeds
+from qvm.study.layout import MAX_CHUNKS, oat_speeds, speed_label_problem
 from qvm.study.optimize import check_optimize
 from qvm.study.ride import check_ride
-from qvm.study.sources import ConfigSources
+from qvm.study.sources import ConfigSources, read_config_file
 from qvm.vehicle.model import check_time_step
-from qvm.vehicle.parameters import VehicleFileError, load_vehicle, read_yaml
+from qvm.vehicle.parameters import VehicleFileError, load_vehicle
 
 __all__ = [
     "ConfigError",
@@ -160,14 +164,7 @@ def find_vehicle(vehicle, config_path=None) -> Path:
 
 
 def _read_config_file(path: Path) -> dict:
-    if not path.is_file():
-        raise ConfigError(f"{path}: config file not found")
-    try:
-        config = read_yaml(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML: {exc}") from None
-    if not isinstance(config, dict):
-        raise ConfigError(f"{path}: expected a mapping of study keys")
+    config = read_config_file(path)
     check_not_a_vehicle_file(config, path)
     return config
 
@@ -195,6 +192,7 @@ def load_config(*paths) -> dict:
         where=where,
         vehicle=locate_vehicle(config, *paths),
         road_files=locate_road_files(config, *paths),
+        accept_implausible=config.pop("accept_implausible_units"),
     )
     return config
 
@@ -372,7 +370,28 @@ def _resolution(config, dt, where):
         )
 
 
-def check_study(config: dict, where="config", vehicle=None, road_files=None) -> None:
+@contextlib.contextmanager
+def _unit_slips(accept: bool, where, key: str):
+    """Within: a :class:`qvm.schemas.PlausibilityWarning` (a magnitude that looks like a unit slip)
+    is a ConfigError naming ``key``, unless ``accept`` (``accept_implausible_units``): then it stays
+    a warning."""
+    if accept:
+        yield
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PlausibilityWarning)
+        try:
+            yield
+        except PlausibilityWarning as slip:
+            raise ConfigError(
+                f"{_at(where, key)}: key '{key}': {slip}. In a study a unit slip is an error: fix the "
+                "unit, or set accept_implausible_units: true if the value is meant"
+            ) from None
+
+
+def check_study(
+    config: dict, where="config", vehicle=None, road_files=None, accept_implausible=False
+) -> None:
     """Cross-key rules of a schema-validated config (see the module docstring).
 
     ``vehicle`` is the vehicle file's path if not ``config["vehicle"]`` (relative to the
@@ -380,7 +399,11 @@ def check_study(config: dict, where="config", vehicle=None, road_files=None) -> 
     ``roads.<name>``) to its profile CSV if not at its ``path``. Each road is reduced to the keys
     its type reads (:func:`qvm.road.road_config`), a profile's ``sha256`` filled in, and
     ``simulation.settle`` resolved (a number with a ride metric in ``sobol.metrics``), in place.
+    A vehicle parameter or road profile whose magnitude looks like a unit slip (a
+    :class:`qvm.schemas.PlausibilityWarning`) is refused unless ``accept_implausible`` (the
+    config's ``accept_implausible_units``, taken out of the config by the caller).
     """
+    _speed_labels(config, where)
     dt = config["simulation"]["dt"]
     duration = config["simulation"]["duration"]
     _whole_steps(duration, dt, "simulation.duration", where)
@@ -404,19 +427,57 @@ def check_study(config: dict, where="config", vehicle=None, road_files=None) -> 
     _refuse_roads_with_fleet(config, where)
     road_files = road_files or {}
     for key, _ in _roads_of(config):
-        road = _check_road(config, key, where, road_files.get(key))
+        with _unit_slips(accept_implausible, where, f"{key}.path"):
+            road = _check_road(config, key, where, road_files.get(key))
         _road_resolution(config, dt, where, key, road)
     _resolution(config, dt, where)
 
     try:
-        spec = load_vehicle(config["vehicle"] if vehicle is None else vehicle)
+        with _unit_slips(accept_implausible, where, "vehicle"):
+            spec = load_vehicle(config["vehicle"] if vehicle is None else vehicle)
     except VehicleFileError as exc:
         raise ConfigError(f"{_at(where, 'vehicle')}: key 'vehicle': {exc}") from None
+    if not spec.ranges:
+        raise ConfigError(
+            f"{_at(where, 'vehicle')}: key 'vehicle': {spec.path or config['vehicle']} has no 'ranges': a study's "
+            "one-at-a-time, Sobol and Morris stages vary each parameter over its range; expected a 'ranges' "
+            "key with [lower, upper] of each parameter (qvm simulate runs a vehicle file without)"
+        )
+    _chunks(config, spec, where)
     _modes_resolved(spec, dt, where)
     _ride_metrics(config, spec, where)
     if config["ride"]["classes"]:
         check_ride(config, where, vehicle)
     check_optimize(config, where, vehicle)  # nothing without optimize.problems
+
+
+def _speed_labels(config, where) -> None:
+    """The speeds that name files (speeds_kmh, oat.speed_kmh, ride.speeds_kmh) must give distinct
+    plain labels."""
+    for key, speeds in (
+        ("speeds_kmh", config["speeds_kmh"]),
+        ("ride.speeds_kmh", config["ride"]["speeds_kmh"]),
+    ):
+        problem = speed_label_problem(speeds or [])
+        if problem:
+            raise ConfigError(
+                f"{_at(where, key)}: key '{key}': {problem}; expected speeds of at most 6 significant "
+                "digits, written without an exponent, e.g. 12.5 or 0.5"
+            )
+
+
+def _chunks(config, spec, where) -> None:
+    """The Sobol design must fit the four-digit chunk ids of its parts (at most MAX_CHUNKS)."""
+    sobol = config["sobol"]
+    runs = n_sobol_samples(sobol["n_base"], spec.n_factors, sobol["second_order"])
+    chunks = -(-runs // sobol["chunk_size"])
+    if chunks > MAX_CHUNKS:
+        raise ConfigError(
+            f"{_at(where, 'sobol.chunk_size', 'sobol.n_base')}: key 'sobol.chunk_size' = {sobol['chunk_size']} "
+            f"splits the {runs} runs of sobol.n_base = {sobol['n_base']} into {chunks} chunks per speed; the "
+            f"chunk ids have four digits: expected at most {MAX_CHUNKS} chunks, sobol.chunk_size >= "
+            f"{-(-runs // MAX_CHUNKS)}"
+        )
 
 
 def _check_road(config, key, where, road_file=None):
@@ -437,6 +498,8 @@ def _check_road(config, key, where, road_file=None):
         if kind == "csv" and not text.startswith(at):  # the profile's own message names its file and row
             text = f"{_at(where, f'{key}.path')}: key '{key}.path': {text}"
         raise ConfigError(text) from None
+    if kind == "csv":
+        warn_unit_slip(road)
     if kind == "csv" and "sha256" not in own:
         own["sha256"] = _file_sha256(own["path"] if road_file is None else road_file)
     _set_road(config, key, own)

@@ -20,11 +20,11 @@ from __future__ import annotations
 import copy
 import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 
-from qvm.vehicle.parameters import read_yaml
+from qvm import schemas
+from qvm.study.errors import ConfigError
 
-__all__ = ["OVERRIDES", "ConfigSources", "workflow_sources"]
+__all__ = ["OVERRIDES", "ConfigError", "ConfigSources", "workflow_sources"]
 
 OVERRIDES = "--config"  # the label of the command-line overrides in messages
 
@@ -42,10 +42,27 @@ def _shown(path) -> str:
     return str(path) if relative.startswith("..") else relative
 
 
-def _read(path) -> Mapping:
-    """A config file's content; Snakemake read it already, so it is a mapping (else: nothing)."""
-    content = read_yaml(Path(path).read_text())
-    return content if isinstance(content, Mapping) else {}
+def read_config_file(path) -> dict:
+    """A study config file's content, a mapping; refused naming the file otherwise.
+
+    Read by :func:`qvm.schemas.read_yaml_file`: not text, not YAML, an alias, a key twice or a
+    ``!!python`` tag is refused, as is a file that holds no mapping (empty, a list, a string).
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file.
+    """
+    try:
+        content = schemas.read_yaml_file(path, "config file")
+    except schemas.YamlFileError as exc:
+        raise ConfigError(str(exc)) from None
+    if not isinstance(content, dict):
+        got = "an empty file" if content is None else f"a {type(content).__name__}"
+        raise ConfigError(
+            f"{_shown(path)}: expected a mapping of study keys (study: ..., vehicle: ...); got {got}"
+        )
+    return content
 
 
 def _labelled(value, label: str):
@@ -73,8 +90,10 @@ class ConfigSources:
 
     @classmethod
     def read(cls, files=(), overrides=None) -> ConfigSources:
-        """The config files in the order Snakemake merged them, then the ``--config`` overrides."""
-        layers = [(_shown(path), _read(path)) for path in files]
+        """The config files in the order Snakemake merged them, then the ``--config`` overrides.
+
+        Each file is read by :func:`read_config_file` (refused with a :class:`ConfigError`)."""
+        layers = [(_shown(path), read_config_file(path)) for path in files]
         if overrides:
             layers.append((OVERRIDES, dict(overrides)))
         return cls(layers)

@@ -26,16 +26,15 @@ from __future__ import annotations
 import copy
 import dataclasses
 import itertools
-import re
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from statistics import NormalDist
 
 import numpy as np
-import yaml
 
 from qvm import schemas
+from qvm.schemas import PlausibilityWarning
 from qvm.vehicle.distributions import Distribution
 
 __all__ = [
@@ -74,10 +73,6 @@ ZERO_FORCE_RTOL = 1e-9
 
 class VehicleFileError(ValueError):
     """A vehicle file or mapping breaks a rule; the message names file, key and rule."""
-
-
-class PlausibilityWarning(UserWarning):
-    """A value is valid but implausible for a road vehicle, most likely a unit slip."""
 
 
 # Values outside these bands are accepted with a PlausibilityWarning. Each band spans a quarter
@@ -578,37 +573,22 @@ def _damper_curve(velocity, force, where) -> tuple[tuple[float, ...], tuple[floa
     return v, f
 
 
-class YamlLoader(yaml.SafeLoader):
-    """PyYAML's safe loader, reading 2.0e5 as a float as YAML 1.2 does (1.1 wants 2.0e+5)."""
-
-
-YamlLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
-    list("-+0123456789."),
-)
-
-
-def read_yaml(text):
-    """Parse YAML text with :class:`YamlLoader`."""
-    return yaml.load(text, Loader=YamlLoader)  # noqa: S506 (a SafeLoader subclass)
-
-
 def load_vehicle(path) -> VehicleSpec:
     """Read and validate a vehicle file (YAML, layout of docs/design.md, section 2).
 
     Raises
     ------
     VehicleFileError
-        If the file is missing, is not YAML, or breaks a rule of :func:`vehicle_from_mapping`.
+        If the file is missing, is not text or not YAML, holds an alias or a key twice
+        (:func:`qvm.schemas.read_yaml_file`), or breaks a rule of :func:`vehicle_from_mapping`.
     """
     path = Path(path)
     if not path.is_file():
         raise VehicleFileError(f"{path}: vehicle file not found")
     try:
-        data = read_yaml(path.read_text())
-    except yaml.YAMLError as exc:
-        raise VehicleFileError(f"{path}: not valid YAML: {exc}") from None
+        data = schemas.read_yaml_file(path, "vehicle file")
+    except schemas.YamlFileError as exc:
+        raise VehicleFileError(str(exc)) from None
     spec = vehicle_from_mapping(data, where=str(path))
     return dataclasses.replace(spec, path=path)
 

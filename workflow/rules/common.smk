@@ -5,6 +5,7 @@ from pathlib import Path
 
 from snakemake.utils import min_version
 
+import qvm.schemas
 import qvm.stages.checks
 import qvm.study.config
 import qvm.study.layout
@@ -68,7 +69,7 @@ SCRIPTS = "../scripts"
 
 # The parts of the vehicle file each stage uses, passed as params so that Snakemake reruns a
 # stage when its part changes and only then (an input file would rerun every stage).
-VEHICLE_DATA = qvm.vehicle.parameters.read_yaml(Path(config["vehicle"]).read_text())
+VEHICLE_DATA = qvm.schemas.read_yaml_file(config["vehicle"], "vehicle file")
 
 
 def vehicle_part(*keys):

@@ -1,0 +1,2 @@
+# Bad study config: a single string, not a mapping.
+just a sentence

@@ -1,0 +1,3 @@
+# Bad study config: its vehicle file is not text.
+study: bad
+vehicle: tests/data/bad/vehicle/binary.yaml
