@@ -16,6 +16,7 @@ import sys
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from qvm.cli.main import main
@@ -153,9 +154,47 @@ CONFIG_ERRORS = {
         "expected a value > 0 in kg",
     ],
     # not a config at all
-    "not_a_mapping": ["expected a mapping of study keys"],
+    "not_a_mapping": ["expected a mapping of study keys", "got a list"],
     "invalid_yaml": ["not valid YAML", "line 4"],
-    "empty": ["expected a mapping of study keys"],
+    "empty": ["expected a mapping of study keys", "got an empty file"],
+    "scalar": ["expected a mapping of study keys", "got a str"],
+    "binary": ["not a text file", "byte 0x89 at offset 57 is not UTF-8", "expected a config file in YAML"],
+    "python_tag": ["not valid YAML", "python/object/apply:os.getcwd", "line 2", "expected plain values"],
+    # YAML that expands without bound, or silently drops a value (qvm.schemas.read_yaml)
+    "alias_bomb": ["not valid YAML", "an alias (*a0) is not accepted", "line 5"],
+    "alias_small": ["an alias (*s) is not accepted", "line 6"],
+    "duplicate_key": ["key 'simulation' appears twice", "first on line 4", "(line 6, column 1)"],
+    "duplicate_nested_key": ["key 'dt' appears twice", "first on line 5", "(line 7, column 3)"],
+    "vehicle_alias_bomb": ["key 'vehicle'", "vehicle/alias_bomb.yaml: not valid YAML", "an alias (*a0)"],
+    "vehicle_binary": ["key 'vehicle'", "vehicle/binary.yaml: not a text file", "expected a vehicle file"],
+    # values the schema passes that would crash a job
+    "speed_labels_collide": ["key 'speeds_kmh'", "12.5000001 km/h is labelled '12.5'", "as is 12.5"],
+    "speed_label_exponent": ["key 'speeds_kmh'", "1e-05 km/h is labelled '1e-05'", "plain decimals"],
+    "too_many_chunks": [
+        "key 'sobol.chunk_size' = 1",
+        "into 12288 chunks per speed",
+        "expected at most 9999 chunks, sobol.chunk_size >= 2",
+    ],
+    "vehicle_without_ranges": ["key 'vehicle'", "tests/data/vehicle_no_ranges.yaml has no 'ranges'"],
+    "road_heights_huge": [
+        "key 'road.path'",
+        "huge_height.csv: 'height' of sample 1 is 1e+300 m",
+        "expected |height| <= 10000 m",
+    ],
+    # unit slips: an error in a study unless accept_implausible_units
+    "vehicle_in_kN": [
+        "key 'vehicle'",
+        "'parameters.k_s' = 55.227 N/m",
+        "looks like kN/m",
+        "a unit slip is an error",
+        "accept_implausible_units: true",
+    ],
+    "road_in_mm": [
+        "key 'road.path'",
+        "road_in_mm.csv: the profile's roughness",
+        "heights in millimetres?",
+        "accept_implausible_units: true",
+    ],
 }
 
 VEHICLE_ERRORS = {
@@ -195,6 +234,11 @@ VEHICLE_ERRORS = {
     "invalid_yaml": ["not valid YAML", "line 4"],
     "not_a_mapping": ["expected a mapping with keys", "'parameters'"],
     "empty": ["expected a mapping with keys"],
+    "a_list": ["the file must be a mapping", "instead of [55227, 5230, 201441, 295, 39]"],
+    "binary": ["not a text file", "byte 0x8b at offset 47 is not UTF-8", "expected a vehicle file in YAML"],
+    "python_tag": ["not valid YAML", "python/name:os.system", "expected plain values"],
+    "alias_bomb": ["not valid YAML", "an alias (*a0) is not accepted", "line 4"],
+    "duplicate_key": ["key 'k_s' appears twice", "(line 4, column 69)"],
 }
 # vehicle stems that warn before they are refused: stem -> parts of the warning
 VEHICLE_WARNS_FIRST = {"mixed_units": ["'parameters.k_s' = 55.227 N/m", "looks like kN/m"]}
@@ -216,6 +260,9 @@ ROAD_ERRORS = {
     "single_sample": ["needs at least 2 samples", "got 1 (row 3)"],
     "header_only": ["no samples below the header on row 2", "expected at least 2 rows"],
     "empty": ["empty road file", "expected a header 'distance,height'"],
+    "binary": ["not a text file", "expected CSV with a header 'distance,height'"],
+    "huge_height": ["'height' of sample 1 is 1e+300 m", "expected |height| <= 10000 m"],
+    "huge_distance": ["'distance' of sample 2 is 1e+300 m", "expected |distance| <= 1e+07 m"],
 }
 
 # implausible vehicle stem -> (key warned about, parts of the warning)
@@ -232,6 +279,34 @@ IMPLAUSIBLE = {
     "range_limit_in_grams": ("ranges.m_u[1]", ["= 59000 kg is above 2000 kg", "looks like grams"]),
 }
 
+# implausible road profile stem -> parts of the warning (judged from the roughness, not the elevation)
+IMPLAUSIBLE_ROADS = {"road_in_mm": ["the profile's roughness", "is 3.41 m", "heights in millimetres?"]}
+
+# command lines (cli/*.args, {tmp}: a fresh folder) -> exit status, parts of the one line on stderr
+CLI_CASES = {
+    "simulate_duration_huge": (2, ["--duration 1e+09 s at --dt 0.001 s", "1e+12 steps", "expected at most"]),
+    "simulate_dt_tiny": (2, ["--duration 12 s at --dt 1e-09 s", "1.2e+10 steps", "a larger --dt"]),
+    "simulate_out_dt_tiny": (2, ["2e+08 steps", "256 B a step with --out", "or no --out"]),
+    "runs_compare_dpi_huge": (2, ["argument --dpi", "within 50 to 600", "got 100000"]),
+    "runs_results_missing": (2, ["--results /nonexistent/qvm-results: does not exist"]),
+    "runs_verify_results_missing": (2, ["--results /nonexistent/qvm-results: does not exist"]),
+    "check_override_unknown_key": (2, ["--config: key '(top level)'", "'speed_kmh' was unexpected"]),
+    "check_override_bad_value": (
+        2,
+        ["--config: key 'speeds_kmh.0'", "less than or equal to the minimum of 0"],
+    ),
+    "check_override_not_key_value": (2, ["--config speeds_kmh", "name=value pairs", "expected KEY=VALUE"]),
+    "check_vehicle_in_N_per_mm": (
+        2,
+        ["--config: key 'vehicle'", "looks like kN/m", "a unit slip is an error"],
+    ),
+    "ride_nan": (2, ["absurd_vehicle.yaml on --road iso8608:C at 50 km/h", "dlc = nan", "expected finite"]),
+    # warned, exit 0: the figures come with what is wrong with them
+    "ride_dlc_past_liftoff": (0, ["at 120 km/h: DLC = 11.6", "pull on the road 46.6% of the time"]),
+    "ride_vehicle_in_kN": (0, ["'parameters.k_t' = 201.441 N/m", "looks like kN/m"]),
+}
+MACHINE_MEMORY = 16e9  # [B] available to the memory preflight in these tests, whatever the machine
+
 # configs that also go through Snakemake: refused at parse time, before any job
 SNAKEMAKE_CASES = {
     # caught by qvm.study.config.validate_schema, called by qvm.stages.checks.resolve from
@@ -247,6 +322,10 @@ SNAKEMAKE_CASES = {
     "roads_with_road": ["key 'road' is set next to 'roads'"],
     "roads_bad_name": ["key 'roads'", "'iso c/2' does not match"],
     "roads_entry_too_short": ["key 'roads.iso_c.length' = 100 m is shorter than the run"],
+    # read by qvm.schemas.read_yaml_file (ConfigSources.read), before the schema could expand it
+    "alias_bomb": ["alias_bomb.yaml: not valid YAML: an alias (*a0) is not accepted"],
+    # a unit slip is an error in the workflow, not a warning
+    "road_in_mm": ["key 'road.path'", "heights in millimetres?", "accept_implausible_units"],
 }
 
 
@@ -265,9 +344,11 @@ def test_the_corpus_and_the_tables_match():
     assert _corpus("vehicle", ".yaml") == sorted(VEHICLE_ERRORS)
     assert _corpus("road", ".csv") == sorted(ROAD_ERRORS)
     assert _corpus("implausible", ".yaml") == sorted(IMPLAUSIBLE)
-    assert sorted(p.name for p in BAD.iterdir()) == ["config", "implausible", "road", "vehicle"]
+    assert _corpus("implausible", ".csv") == sorted(IMPLAUSIBLE_ROADS)
+    assert _corpus("cli", ".args") == sorted(CLI_CASES)
+    assert sorted(p.name for p in BAD.iterdir()) == ["cli", "config", "implausible", "road", "vehicle"]
     for path in BAD.rglob("*.*"):
-        assert path.read_text().startswith(("# Bad ", "# Implausible ")), (
+        assert path.read_bytes().startswith((b"# Bad ", b"# Implausible ")), (
             f"{path}: first line says what is wrong"
         )
     refused = len(CONFIG_ERRORS) + len(VEHICLE_ERRORS) + len(ROAD_ERRORS)
@@ -348,12 +429,66 @@ def test_implausible_magnitude_loads_with_a_warning_that_says_why(stem):
     assert spec.path == path
 
 
-def test_implausible_vehicle_warns_through_a_config(tmp_path, monkeypatch):
+def test_implausible_vehicle_is_an_error_in_a_study_unless_accepted(tmp_path, monkeypatch):
     monkeypatch.chdir(ROOT)
     config = tmp_path / "study.yaml"
     config.write_text("study: grams\nvehicle: tests/data/bad/implausible/body_in_grams.yaml\n")
-    with pytest.warns(PlausibilityWarning, match="looks like grams"):
+    with pytest.raises(ConfigError, match=_message(config, "key 'vehicle'", "looks like grams", "unit slip")):
         load_config(config)
+    config.write_text(config.read_text() + "accept_implausible_units: true\n")
+    with pytest.warns(PlausibilityWarning, match="looks like grams"):
+        resolved = load_config(config)
+    assert "accept_implausible_units" not in resolved  # a permission of the run, not a setting
+
+
+@pytest.mark.parametrize("stem", list(IMPLAUSIBLE_ROADS))
+def test_implausible_road_warns_on_the_command_line(tmp_path, capsys, stem):
+    path = BAD / "implausible" / f"{stem}.csv"
+    argv = ["simulate", "--road", str(path), "--speed", "20", "--duration", "2", "--json"]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    warned = [line for line in captured.err.splitlines() if line.startswith("qvm simulate: warning:")]
+    assert len(warned) == 1 and str(path) in warned[0]
+    for part in IMPLAUSIBLE_ROADS[stem]:
+        assert part in warned[0]
+    import json
+
+    (row,) = json.loads(captured.out)
+    assert row["warnings"] == [warned[0].removeprefix("qvm simulate: warning: ")]  # --json says it too
+
+
+def test_a_profile_on_a_grade_is_not_taken_for_millimetres(capsys):
+    # 544 m whose elevation varies by 1.1 m: metres, judged from the roughness (issue 24)
+    path = ROOT / "tests" / "data" / "graded_road.csv"
+    profile = SampledProfile.from_csv(path)
+    assert np.ptp(profile.height) > 1.0 and profile.roughness() < 0.05
+    assert main(["simulate", "--road", str(path), "--speed", "20", "--duration", "2", "--json"]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("stem", list(CLI_CASES))
+def test_bad_command_line(tmp_path, monkeypatch, capsys, stem):
+    monkeypatch.chdir(ROOT)
+    monkeypatch.setattr("qvm.study.resources.available_memory_bytes", lambda: MACHINE_MEMORY)
+    lines = (BAD / "cli" / f"{stem}.args").read_text().splitlines()
+    argv = (
+        " ".join(line for line in lines if not line.startswith("#")).replace("{tmp}", str(tmp_path)).split()
+    )
+    status, parts = CLI_CASES[stem]
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse refuses a flag's value itself, exit 2
+        code = exc.code
+    assert code == status
+    captured = capsys.readouterr()
+    kind = "error" if status else "warning"
+    said = [line for line in captured.err.splitlines() if f": {kind}: " in line]
+    assert len(said) == 1, captured.err
+    for part in parts:
+        assert part in said[0], said[0]
+    assert "Traceback" not in captured.err
+    if status:
+        assert captured.out == "" and list(tmp_path.iterdir()) == []  # nothing written
 
 
 def test_shipped_vehicles_and_configs_load_without_a_warning(monkeypatch, tmp_path):

@@ -345,7 +345,7 @@ def test_check_and_json_from_an_installed_wheel(repo_root, tmp_path):
     assert bad.returncode == 2 and "key 'study'" in bad.stderr and "Traceback" not in bad.stderr
     simulated = run("simulate", "--speed", "10", "--json")
     assert simulated.returncode == 0, simulated.stderr
-    assert list(json.loads(simulated.stdout)[0]) == ["speed_kmh", *METRIC_UNITS]
+    assert list(json.loads(simulated.stdout)[0]) == ["speed_kmh", *METRIC_UNITS, "warnings"]
     assert list(empty.iterdir()) == [empty / "bad.yaml"]
 
 

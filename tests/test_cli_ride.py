@@ -64,7 +64,7 @@ def test_simulate_iso8608_prints_every_metric_and_the_ride_measures(capsys):
     rows, _ = _json(capsys, ["simulate", *ISO_C, "--speed", "72", "--duration", "20", "--json"])
     assert len(rows) == 1
     row = rows[0]
-    assert list(row) == ["speed_kmh", *METRIC_UNITS, "settling_time", *RIDE_UNITS]
+    assert list(row) == ["speed_kmh", *METRIC_UNITS, "settling_time", *RIDE_UNITS, "warnings"]
     road = ISO8608Road("C", length=4000.0, seed=7)
     settle = float(settling_time(LAJQI2012.parameters)[0])
     assert row["settling_time"] == settle
@@ -286,7 +286,7 @@ def test_ride_json_is_stationary_rms(capsys, arguments, spectrum):
     rows, _ = _json(capsys, ["ride", *arguments, "--speed", "20", "72", "--json"])
     assert [row["speed_kmh"] for row in rows] == [20, 72]
     for row in rows:
-        assert list(row) == ["speed_kmh", *STATIONARY_METRICS, "comfort_label"]
+        assert list(row) == ["speed_kmh", *STATIONARY_METRICS, "comfort_label", "warnings"]
         expected = stationary_rms(LAJQI2012.parameters, spectrum, row["speed_kmh"])
         for name in STATIONARY_METRICS:
             assert row[name] == float(expected[name][0]), name  # the same quadrature: equal

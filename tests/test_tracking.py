@@ -243,9 +243,24 @@ def test_the_snakemake_internals_of_tracking_smk_exist():
     )
 
 
-def test_no_runs_lists_nothing_and_writes_nothing(tmp_path, capsys):
-    assert main(["runs", "--results", str(tmp_path / "results")]) == 0
+def test_no_runs_lists_nothing_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)  # a fresh project: no results/ yet
+    assert main(["runs"]) == 0
     assert "no runs found" in capsys.readouterr().out and not (tmp_path / "results").exists()
+    (tmp_path / "empty").mkdir()
+    assert main(["runs", "--results", str(tmp_path / "empty")]) == 0
+    assert "no runs found" in capsys.readouterr().out
+
+
+def test_a_results_folder_that_does_not_exist_is_an_error(tmp_path, capsys):
+    # a typo in --results would otherwise say "no runs found" and exit 0
+    missing = tmp_path / "no_such_results"
+    for argv in (["runs"], ["runs", "verify", "x"], ["runs", "compare", "a", "b"]):
+        assert main([*argv[:1], "--results", str(missing), *argv[1:]]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"qvm runs: error: --results {missing}: does not exist"), err
+        assert err.count("\n") == 1
+    assert not missing.exists()
 
 
 def _spy_on(module, monkeypatch, called: list) -> None:

@@ -7,7 +7,15 @@ import sys
 
 from qvm import schemas
 
-__all__ = ["SPEED_SCHEMA", "default_speeds", "check_speeds", "warn", "format_table"]
+__all__ = [
+    "SPEED_SCHEMA",
+    "ISSUED",
+    "default_speeds",
+    "check_speeds",
+    "warn",
+    "with_warnings",
+    "format_table",
+]
 
 # where the study config's schema keeps the bounds of one speed: one set of limits for the
 # workflow and the command line
@@ -42,9 +50,26 @@ def check_speeds(speeds) -> list[float]:
     return list(speeds)
 
 
-def warn(command: str, message) -> None:
-    """Write a warning of ``qvm COMMAND`` to stderr, one line."""
+# (speed [km/h] or None for every run, message) of each warning of the running command, in order
+ISSUED: list[tuple[float | None, str]] = []
+
+
+def warn(command: str, message, speed=None) -> None:
+    """Write a warning of ``qvm COMMAND`` to stderr, one line, and keep it in :data:`ISSUED`.
+
+    Parameters
+    ----------
+    speed : float, optional
+        The speed whose run the warning is about; None: every run (the vehicle, the road). [km/h]
+    """
     print(f"qvm {command}: warning: {message}", file=sys.stderr)
+    ISSUED.append((speed, str(message)))
+
+
+def with_warnings(rows, key="speed_kmh") -> list[dict]:
+    """``rows`` (one per speed) each with ``warnings``: the messages of :data:`ISSUED` about its speed
+    or about every run, for the ``--json`` output."""
+    return [{**row, "warnings": [m for s, m in ISSUED if s is None or s == row[key]]} for row in rows]
 
 
 def _cell(value) -> str:

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import warnings
@@ -33,13 +34,15 @@ import yaml
 
 from qvm import schemas
 from qvm.cli import optimize, ride, roads
-from qvm.cli.common import check_speeds, default_speeds, format_table, warn
+from qvm.cli.common import ISSUED, check_speeds, default_speeds, format_table, warn, with_warnings
 from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
 from qvm.road import KMH, ISO8608Road, RoadError, SampledProfile, SineInTime
 from qvm.study.config import locate_road_files, locate_vehicle
 from qvm.vehicle.parameters import LAJQI2012, VehicleFileError, load_vehicle
 
 __all__ = ["main"]
+
+RESULTS = "results"  # the default results folder of qvm runs and qvm check
 
 
 def _simulate_command(args) -> int:
@@ -52,6 +55,7 @@ def _simulate_command(args) -> int:
         )
     duration = _default_duration(road) if args.duration is None else args.duration
     durations = [roads.run_duration(road, speed, duration, args.dt, "simulate") for speed in speeds]
+    _memory_preflight(args, max(durations))
     # the ride measures (computed in the solver loop, at about twice the cost per step): by
     # default on the random road only, where they are the point and a run lasts long enough to settle
     ride_on = args.comfort or isinstance(road, ISO8608Road)
@@ -87,7 +91,7 @@ def _simulate_command(args) -> int:
         progress.advance(1)
     progress.finish()
     if args.json:
-        print(json.dumps(rows))
+        print(json.dumps(with_warnings(rows)))
     else:
         print(spec.name)
         print(format_table(rows, METRIC_UNITS))
@@ -140,6 +144,18 @@ def _say_if_compiling(spec, args) -> None:
         )
 
 
+def _memory_preflight(args, duration) -> None:
+    """Refuse a run whose time grid would not fit in memory, before allocating it."""
+    from qvm.study.resources import simulate_memory_check
+
+    if not (math.isfinite(duration) and math.isfinite(args.dt) and args.dt > 0 and duration > 0):
+        return  # the solver's own checks name the bad value
+    flags = f"--duration {duration:g} s at --dt {args.dt:g} s"
+    problem = simulate_memory_check(round(duration / args.dt), args.out is not None, flags)
+    if problem:
+        raise ValueError(problem)
+
+
 def _write_series(result, pattern, spec, road, speed):
     from qvm.store import write_table  # pyarrow: only when --out asks for a table
 
@@ -152,9 +168,36 @@ def _write_series(result, pattern, spec, road, speed):
 # --- qvm runs [compare A B | verify RUN | export-mlflow RUN]: the registry of runs (qvm.runs) ---------------------
 
 
+def _results_folder(args) -> None:
+    """Refuse a ``--results`` given that is not a folder (a typo would list "no runs" and exit 0);
+    the default ``results`` may be absent (a fresh project: no runs yet)."""
+    if args.results != RESULTS and not os.path.isdir(args.results):
+        what = "is not a folder" if os.path.exists(args.results) else "does not exist"
+        raise ValueError(
+            f"--results {args.results}: {what}; expected the results folder holding <study>/run.json "
+            "(default: results, in the project root)"
+        )
+
+
+def _dpi(text):
+    """argparse type of ``--dpi``: an integer within the bounds of the config's figures.dpi."""
+    bounds = schemas.load("config")["properties"]["figures"]["properties"]["dpi"]
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer; got {text!r}") from None
+    if not bounds["minimum"] <= value <= bounds["maximum"]:
+        raise argparse.ArgumentTypeError(
+            f"must be within {bounds['minimum']} to {bounds['maximum']} dots per inch (the bounds of figures.dpi "
+            f"in a study config); got {value}"
+        )
+    return value
+
+
 def _runs_list_command(args) -> int:
     from qvm import runs  # pandas: only for the runs commands
 
+    _results_folder(args)
     registry = runs.build_registry(args.results)
     print(runs.format_registry(registry))
     if not args.no_write and not registry.empty:  # no runs, no registry (and no results/ made)
@@ -166,6 +209,7 @@ def _runs_list_command(args) -> int:
 def _runs_compare_command(args) -> int:
     from qvm import runs  # pandas: only for the runs commands
 
+    _results_folder(args)
     comparison = runs.compare_runs(args.a, args.b, args.results)
     print(runs.format_comparison(comparison), end="")
     if args.figure:
@@ -177,6 +221,7 @@ def _runs_compare_command(args) -> int:
 def _runs_verify_command(args) -> int:
     from qvm import runs  # pandas: only for the runs commands
 
+    _results_folder(args)
     result = runs.verify_run(args.run, args.results)
     print(result)
     return 0 if result.ok else 1
@@ -185,6 +230,7 @@ def _runs_verify_command(args) -> int:
 def _runs_export_mlflow_command(args) -> int:
     from qvm.runs import mlflow  # mlflow: an optional extra, only for export-mlflow
 
+    _results_folder(args)
     print(mlflow.export_run(args.run, args.results, args.tracking_uri))
     return 0
 
@@ -202,7 +248,7 @@ def _add_runs_parser(subparsers) -> None:
     runs = subparsers.add_parser(
         "runs", help="list tracked runs and write results/runs.parquet; compare or verify runs"
     )
-    results_option(runs, "results")
+    results_option(runs, RESULTS)
     runs.add_argument("--no-write", action="store_true", help="do not write results/runs.parquet")
     runs.set_defaults(func=_runs_list_command)
     sub = runs.add_subparsers(dest="runs_command")
@@ -210,7 +256,12 @@ def _add_runs_parser(subparsers) -> None:
     compare.add_argument("a", help="run A: a study name (its current run), a run id or a unique prefix")
     compare.add_argument("b", help="run B")
     compare.add_argument("--figure", help="also write a PNG of both runs' ST indices per metric and speed")
-    compare.add_argument("--dpi", type=int, default=120, help="resolution of the figure (default 120)")
+    compare.add_argument(
+        "--dpi",
+        type=_dpi,
+        default=120,
+        help="resolution of the figure, 50 to 600 [dots per inch] (default 120)",
+    )
     results_option(compare, argparse.SUPPRESS)
     compare.set_defaults(func=_runs_compare_command)
     verify = sub.add_parser("verify", help="check a run's files against the sha256 in its manifest")
@@ -328,7 +379,7 @@ def _add_check_parser(subparsers) -> None:
     )
     check.add_argument(
         "--results",
-        default="results",
+        default=RESULTS,
         help="the results folder whose <study>/run.json guards the study's vehicle (default: results)",
     )
     check.set_defaults(func=_check_command)
@@ -385,7 +436,9 @@ def _add_simulate_parser(subparsers, tires) -> None:
         "--json",
         action="store_true",
         help="print the metrics as JSON: a list with one object per speed, keys speed_kmh and every "
-        "metric; with the ride measures also settling_time [s] and " + ", ".join(RIDE_METRIC_UNITS),
+        "metric; with the ride measures also settling_time [s] and " + ", ".join(RIDE_METRIC_UNITS) + "; "
+        "and warnings: the warnings that apply to the run (a unit slip, a run that leaves the road), "
+        "as printed on stderr",
     )
     sim.set_defaults(func=_simulate_command)
 
@@ -407,6 +460,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    ISSUED.clear()  # the warnings of this command (--json lists them)
     with warnings.catch_warnings():
         # qvm's warnings (PlausibilityWarning) as one line on stderr, not with a source line
         warnings.filterwarnings("default", category=UserWarning)

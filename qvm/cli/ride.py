@@ -18,8 +18,10 @@ import json
 import math
 import warnings
 
+import numpy as np
+
 from qvm.cli import roads
-from qvm.cli.common import check_speeds, default_speeds, format_table, warn
+from qvm.cli.common import ISSUED, check_speeds, default_speeds, format_table, warn, with_warnings
 from qvm.measures import comfort
 from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
 from qvm.measures.iri import INITIAL_LENGTH, INITIAL_STATES, IRIWarning
@@ -43,6 +45,12 @@ RIDE_TABLE_UNITS = {
     COMFORT_LABEL: "",
 }
 IRI_UNITS = {"end": "m", "iri": "m/km"}  # the columns of qvm iri after its start [m]
+# The spectral route is the linear model, whose tyre pulls on the road when the dynamic tyre
+# force exceeds the static load. With a Gaussian dynamic tyre force of standard deviation
+# DLC x the static load, that happens a share Phi(-1/DLC) of the time; above this share the
+# figures describe a tyre glued to the road, not a real one (DLC > 0.43; 1/3, the usual
+# road-holding limit, is 0.13 %).
+LIFTOFF_WARN_SHARE = 0.01
 
 
 def settle_time(spec, settle, durations) -> float:
@@ -108,12 +116,14 @@ def _ride_command(args) -> int:
     spectrum = roads.spectrum_from_args(args)
     rows = []
     for speed in check_speeds(args.speed or default_speeds()):
-        values = stationary_rms(spec.parameters, spectrum, speed)
+        with np.errstate(all="ignore"):  # an overflow ends in a NaN, refused by _check_row naming the run
+            values = stationary_rms(spec.parameters, spectrum, speed)
         row = {"speed_kmh": speed, **{name: float(values[name][0]) for name in STATIONARY_METRICS}}
+        _check_row(row, spec, args)
         row[COMFORT_LABEL] = comfort.comfort_label(row["rms_weighted_body_acc"])
         rows.append(row)
     if args.json:
-        print(json.dumps(rows))
+        print(json.dumps(with_warnings(rows)))
     else:
         lo, hi = spectrum.band
         print(
@@ -122,6 +132,34 @@ def _ride_command(args) -> int:
         )
         print(format_table(rows, RIDE_TABLE_UNITS))
     return 0
+
+
+def liftoff_share(dlc: float) -> float:
+    """Share of the time a linear tyre pulls on the road, Phi(-1/DLC), for a Gaussian dynamic
+    tyre force of standard deviation DLC x the static load. [1]"""
+    return 0.5 * math.erfc(1.0 / (dlc * math.sqrt(2.0))) if dlc > 0 else 0.0
+
+
+def _check_row(row, spec, args) -> None:
+    """Refuse a NaN figure; warn where the linear model's tyre is past lift-off (:data:`LIFTOFF_WARN_SHARE`)."""
+    bad = [name for name in STATIONARY_METRICS if not math.isfinite(row[name])]
+    where = f"{spec.path or spec.name} on --road {args.road} at {row['speed_kmh']:g} km/h"
+    if bad:
+        raise ValueError(
+            f"{where}: the spectral route gives {', '.join(f'{n} = {row[n]}' for n in bad)}; expected finite "
+            "figures: the vehicle or the road is outside what the linear model computes (check the units "
+            "of the vehicle file and the road)"
+        )
+    share = liftoff_share(row["dlc"])
+    if share > LIFTOFF_WARN_SHARE:
+        warn(
+            "ride",
+            f"{where}: DLC = {row['dlc']:.3g}: the linear model's tyre would pull on the road "
+            f"{share:.1%} of the time (Phi(-1/DLC), a Gaussian tyre force), where a real one lifts off; "
+            f"past {LIFTOFF_WARN_SHARE:.0%} these figures do not describe the vehicle: use qvm simulate "
+            "--tire liftoff --road iso8608:... for it",
+            speed=row["speed_kmh"],
+        )
 
 
 def add_ride_parser(subparsers, tires) -> None:
@@ -172,15 +210,14 @@ def _iri_command(args) -> int:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", IRIWarning)
         result = iri(profile, args.segment_length, initial=args.initial, initial_length=args.initial_length)
-    notes = []
     for found in caught:  # the IRI's own warnings on stderr and in the JSON; any other as usual
         if issubclass(found.category, IRIWarning):
-            notes.append(str(found.message))
             warn("iri", found.message)
         else:
             warnings.warn_explicit(found.message, found.category, found.filename, found.lineno)
     records = result.records()
     if args.json:  # the fixed list of {start, end, iri}; each segment also carries the warnings
+        notes = [message for _, message in ISSUED]  # the profile's (a unit slip) and the IRI's
         print(json.dumps([{**record, "warnings": notes} for record in records]))
     else:
         print(f"{args.road}: IRI (ASTM E1926) per segment")

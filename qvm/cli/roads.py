@@ -225,5 +225,6 @@ def run_duration(road, speed_kmh, duration_s, dt, command) -> float:
             f"profile is {road.length:g} m long: the run leaves the road after {road.length:g} m "
             f"(t = {road.traverse_time(speed_kmh):.4g} s) and the last height, {road.height[-1]:g} m, is held "
             f"from there; --duration {END} stops at the road's end",
+            speed=speed_kmh,
         )
     return duration_s

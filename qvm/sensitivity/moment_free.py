@@ -65,7 +65,10 @@ def moment_free_indices(
     DataFrame
         ``parameter`` and the columns of :data:`MOMENT_FREE_UNITS` [1], one row a parameter;
         NaN for an output that takes one value only (no distribution to compare), and
-        ``note``: SALib's notes on the delta estimate (binning, bias), empty if none.
+        ``note``: SALib's notes on the delta estimate (binning, bias), empty if none. A degenerate
+        output whose kernel density estimate SALib cannot form (a few distinct values: its
+        ``Singular matrix``) gets NaN for delta and its S1, PAWN still, and a note saying so:
+        never an exception, as the Sobol stage treats its degenerate metrics.
     """
     from SALib.analyze import delta, pawn  # SALib pulls in scipy.stats: import on use
 
@@ -81,12 +84,44 @@ def moment_free_indices(
         return frame
     with warnings.catch_warnings():  # SALib warns per bin and resets the warning filters
         warnings.simplefilter("ignore")
-        d = delta.analyze(problem, X, Y, num_resamples=num_resamples, conf_level=conf_level, seed=seed)
-        p = pawn.analyze(problem, X, Y, S=slices, seed=seed)
-    for column, key in (("delta", "delta_raw"), ("delta_balanced", "delta_balanced"), ("S1_delta", "S1")):
-        frame[column] = d[key]
-        frame[f"{column}_conf"] = d[f"{key}_conf"]
-    for key in ("minimum", "mean", "median", "maximum", "CV", "stdev"):
-        frame[f"pawn_{key.lower()}"] = p[key]
-    frame["note"] = list(d.get("notes", [""] * len(names)))
+        d = _estimate(
+            delta.analyze, problem, X, Y, num_resamples=num_resamples, conf_level=conf_level, seed=seed
+        )
+        p = _estimate(pawn.analyze, problem, X, Y, S=slices, seed=seed)
+    notes = []
+    if isinstance(d, str):
+        notes.append(f"delta not estimated: {d}")
+    else:
+        for column, key in (("delta", "delta_raw"), ("delta_balanced", "delta_balanced"), ("S1_delta", "S1")):
+            frame[column] = d[key]
+            frame[f"{column}_conf"] = d[f"{key}_conf"]
+    if isinstance(p, str):
+        notes.append(f"PAWN not estimated: {p}")
+    else:
+        for key in ("minimum", "mean", "median", "maximum", "CV", "stdev"):
+            frame[f"pawn_{key.lower()}"] = p[key]
+    if notes:
+        share = np.mean(Y != _mode(Y))
+        notes.append(f"a degenerate output: {share:.2%} of the runs differ from its most common value")
+        frame["note"] = "; ".join(notes)
+    else:
+        frame["note"] = list(d.get("notes", [""] * len(names)))
     return frame
+
+
+def _estimate(analyze, *args, **kwargs):
+    """SALib's ``analyze`` result, or why it failed on a degenerate output (its message, one line).
+
+    SALib's delta raises ValueError ("Singular matrix - likely due to degenerate input") when a
+    bootstrap resample's kernel density estimate has no spread, and scipy's gaussian_kde a
+    LinAlgError; both mean too few distinct values for a density, not a fault of the study.
+    """
+    try:
+        return analyze(*args, **kwargs)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        return " ".join(str(exc).split())
+
+
+def _mode(Y) -> float:
+    values, counts = np.unique(Y, return_counts=True)
+    return float(values[np.argmax(counts)])

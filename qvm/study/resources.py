@@ -9,7 +9,9 @@ that a chunk job simulates and writes at once, so that its time series stay with
 
 :func:`study_bytes` estimates the bytes a study stores from its config alone, so that the
 workflow can refuse a study that would not fit before any job runs (``workflow/rules/disk.smk``);
-its constants are calibrated on ``du`` of the default study's results.
+its constants are calibrated on ``du`` of the default study's results. The command line has the
+same kind of preflight for memory: :func:`simulate_memory_check` refuses a ``qvm simulate`` run
+whose time grid would not fit (``--duration 1e9`` asked for terabytes).
 
 The memory and run time constants are calibrated on the true peak RSS and wall time of real ``sobol_chunk`` jobs
 (``benchmarks/slurm/calibrate_chunk_memory.py``; rerun it after changing the solver or the
@@ -19,6 +21,7 @@ store). The Snakefile imports this module, so it must not import numba.
 from __future__ import annotations
 
 import math
+import os
 import shutil
 from pathlib import Path
 from typing import NamedTuple
@@ -357,3 +360,53 @@ def ride_sobol_chunk_resources(config: dict, attempt: int = 1) -> dict:
     ride = config["ride"]
     steps = round(sobol_time_domain(ride)["duration"] / config["simulation"]["dt"])
     return job_request(ride_sobol_chunk_peak_mb(config), _chunk_runs(ride) * steps, attempt)
+
+
+# --- memory of one qvm simulate run: calibrated on the exact method, 1e5 to 1e7 steps, peak RSS
+# of the process (100 s, 1000 s, 10000 s at 1 ms: 0.35, 0.69 GB without --out; 0.56, 2.52 GB with)
+SIMULATE_BASE_BYTES = 0.5e9  # [B] interpreter, numba, pandas, pyarrow, the compiled kernels
+SIMULATE_BYTES_PER_STEP = 48  # [B] time grid, road samples and their temporaries (38 measured)
+SIMULATE_OUT_BYTES_PER_STEP = 256  # [B] with --out: the states, the table and its Parquet (217 measured)
+MEMORY_MARGIN_AVAILABLE = 0.8  # share of the available memory a run may take
+
+
+def available_memory_bytes() -> float:
+    """Memory available to a new process (``MemAvailable`` of /proc/meminfo, else free pages). [B]"""
+    try:
+        with open("/proc/meminfo") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return float(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return float(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
+    except (ValueError, OSError, AttributeError):
+        return math.inf
+
+
+def simulate_memory_check(n_steps: int, keep_states: bool, flags: str) -> str | None:
+    """Why one run of ``n_steps`` would not fit in memory, or None (the command line's preflight).
+
+    Parameters
+    ----------
+    n_steps : int
+        Steps of dt in the run.
+    keep_states : bool
+        Whether the time series are kept (``--out``).
+    flags : str
+        The flags that set ``n_steps``, for the message (``--duration 1e9 --dt 0.001``).
+    """
+    per_step = SIMULATE_OUT_BYTES_PER_STEP if keep_states else SIMULATE_BYTES_PER_STEP
+    needed = SIMULATE_BASE_BYTES + n_steps * per_step
+    available = MEMORY_MARGIN_AVAILABLE * available_memory_bytes()
+    if needed <= available:
+        return None
+    most = max(int((available - SIMULATE_BASE_BYTES) / per_step), 0)
+    out = " with --out" if keep_states else ""
+    return (
+        f"{flags}: a run of {n_steps:.4g} steps needs about {_gb(needed)} of memory ({per_step} B a step{out}, "
+        f"qvm.study.resources), more than the {_gb(available)} this machine has available "
+        f"({MEMORY_MARGIN_AVAILABLE:.0%} of its free memory); expected at most {most:.3g} steps: a shorter "
+        "--duration or a larger --dt" + ("" if not keep_states else ", or no --out")
+    )

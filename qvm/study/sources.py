@@ -24,7 +24,7 @@ from collections.abc import Mapping, Sequence
 from qvm import schemas
 from qvm.study.errors import ConfigError
 
-__all__ = ["OVERRIDES", "ConfigError", "ConfigSources", "workflow_sources"]
+__all__ = ["OVERRIDES", "ConfigError", "ConfigSources", "repeated_flags", "workflow_sources"]
 
 OVERRIDES = "--config"  # the label of the command-line overrides in messages
 
@@ -136,8 +136,11 @@ class ConfigSources:
 
         One source for all: its label (``config/studies/x.yaml``, ``--config``); several: each
         with its keys (``config/config.yaml (simulation.dt, road.length); --config (speeds_kmh)``,
-        ``default`` where no layer set the key); none set any: every layer, in merge order.
+        ``default`` where no layer set the key); none set any: every layer, in merge order. A
+        single layer is named alone: every value is its own or the schema's default.
         """
+        if len(self.layers) == 1:
+            return self.layers[0][0]
         found = [self.origin(key) for key in keys]
         if not any(found):
             return str(self)
@@ -163,6 +166,43 @@ def workflow_sources(workflow) -> ConfigSources:
     given = list(workflow.overwrite_configfiles)
     own = [] if settings.replace_workflow_config else workflow.configfiles[len(given) :]
     return ConfigSources.read([*own, *given], settings.config)
+
+
+# Snakemake's flags whose values (nargs) a second occurrence replaces: argparse's "store" keeps
+# the last, so `--configfile a.yaml --configfile b.yaml` reads b.yaml alone
+REPEATABLE_FLAGS = {"--configfile": ("--configfile", "--configfiles"), "--config": ("--config", "-C")}
+
+
+def repeated_flags(argv) -> list[str]:
+    """A warning for each of Snakemake's ``--configfile`` and ``--config`` given more than once in
+    ``argv`` (the command line, ``sys.argv``), whose earlier values Snakemake drops silently.
+
+    Returns
+    -------
+    list of str
+        One line each, naming what is dropped and the form that keeps all; empty if none.
+    """
+    argv = list(argv)
+    found = []
+    for name, spellings in REPEATABLE_FLAGS.items():
+        groups = []  # the values after each occurrence, up to the next option
+        for i, token in enumerate(argv):
+            flag, _, inline = token.partition("=") if token.startswith("--") else (token, "", "")
+            if flag in spellings:
+                values = [inline] if inline else []
+                for value in argv[i + 1 :]:
+                    if value.startswith("-"):
+                        break
+                    values.append(value)
+                groups.append(values)
+        if len(groups) > 1:
+            dropped = " ".join(v for values in groups[:-1] for v in values)
+            every = " ".join(v for values in groups for v in values)
+            found.append(
+                f"{name} given {len(groups)} times: Snakemake keeps only the last ({' '.join(groups[-1])}) and "
+                f"drops {dropped}; expected one {name} with all of them: {name} {every}"
+            )
+    return found
 
 
 def _labelled_leaves(node):

@@ -36,6 +36,9 @@ def config_sources():
 # study's existing results. A refusal is printed as its message alone and exits 2: an exception
 # raised here would be printed with this file's name and line, and a traceback, as if the
 # workflow were at fault.
+# a second --configfile (or --config) replaces the first in Snakemake's parser: say so
+for _line in qvm.study.sources.repeated_flags(sys.argv):
+    print(f"Config warning: {_line}", file=sys.stderr)
 try:
     qvm.stages.checks.resolve(config, config_sources())
 except qvm.study.config.ConfigError as exc:
