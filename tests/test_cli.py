@@ -192,7 +192,8 @@ def test_json_prints_one_object_per_speed_with_every_metric(capsys):
     printed = json.loads(capsys.readouterr().out)
     assert [row["speed_kmh"] for row in printed] == [10, 40]
     for row in printed:
-        assert list(row) == ["speed_kmh", *METRIC_UNITS]
+        assert list(row) == ["speed_kmh", *METRIC_UNITS, "warnings"]
+        assert row["warnings"] == []  # none on the paper's vehicle and road
         expected = simulate(LAJQI2012, paper_road(), row["speed_kmh"], dt=1e-3, duration=6.0)
         for name in METRIC_UNITS:
             # the same computation, and JSON writes a float's shortest repr, which reads back to
@@ -389,3 +390,68 @@ def test_a_reader_that_leaves_early_is_not_an_error(repo_root):
         os.close(write_end)
     assert done.stderr == ""
     assert done.returncode == 0
+
+
+def test_json_lists_the_warnings_of_each_run(repo_root, capsys):
+    # a unit slip applies to every run; leaving a measured road, to the run that does
+    vehicle = repo_root / "tests" / "data" / "bad" / "implausible" / "spring_in_kN_per_m.yaml"
+    road = repo_root / "tests" / "data" / "step_road.csv"  # 100 m
+    argv = ["simulate", "--vehicle", str(vehicle), "--road", str(road), "--speed", "20", "40"]
+    assert main([*argv, "--duration", "12", "--json"]) == 0
+    captured = capsys.readouterr()
+    slow, fast = json.loads(captured.out)
+    assert len(slow["warnings"]) == 1 and "looks like kN/m" in slow["warnings"][0]
+    assert fast["warnings"][0] == slow["warnings"][0]
+    assert len(fast["warnings"]) == 2 and "the run leaves the road after 100 m" in fast["warnings"][1]
+    assert captured.err.count("qvm simulate: warning:") == 2  # and on stderr, as before
+
+
+def test_check_layers_config_overrides_as_snakemake_does(repo_root, monkeypatch, capsys):
+    monkeypatch.chdir(repo_root)
+    files = ["config/config.yaml", "config/studies/passenger_car.yaml"]
+    argv = ["check", *files, "--config", "study=x", "speeds_kmh=[20,40]", "simulation={dt: 0.0005}"]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    resolved = yaml.safe_load(captured.out)
+    assert captured.out.startswith(f"# {', '.join(files)}, --config: valid")
+    assert resolved["study"] == "x" and resolved["speeds_kmh"] == [20, 40]  # typed as the workflow types them
+    assert resolved["simulation"]["dt"] == 0.0005
+    assert resolved["simulation"]["duration"] == 12.0  # a mapping override merges key by key
+    assert resolved["vehicle"] == "config/vehicles/passenger_car.yaml"
+    # a bad override is named as --config, as the workflow names it
+    assert main(["check", "config/config.yaml", "--config", "simulation={dt: nan}"]) == 2
+    assert capsys.readouterr().err.startswith("qvm check: error: --config: key 'simulation.dt' = nan")
+
+
+def test_check_warns_that_a_second_config_flag_replaces_the_first(repo_root, monkeypatch, capsys):
+    monkeypatch.chdir(repo_root)
+    assert main(["check", "config/config.yaml", "--config", "study=a", "--config", "study=b"]) == 0
+    captured = capsys.readouterr()
+    assert (
+        "qvm check: warning: --config given 2 times: Snakemake keeps only the last (study=b)" in captured.err
+    )
+    assert yaml.safe_load(captured.out)["study"] == "b"
+
+
+def test_check_refuses_what_the_workflow_refuses_about_earlier_results(
+    repo_root, tmp_path, monkeypatch, capsys
+):
+    # the baseline guard of qvm.stages.checks.resolve runs in qvm check too
+    monkeypatch.chdir(repo_root)
+    results = tmp_path / "results"
+    (results / "lajqi2012").mkdir(parents=True)
+    other = repo_root / "config" / "vehicles" / "passenger_car.yaml"
+    from qvm.runs.manifest import READABLE_FORMATS
+
+    manifest = {"format": READABLE_FORMATS[-1], "vehicle": {"path": str(other), "sha256": "0" * 64}}
+    (results / "lajqi2012" / "run.json").write_text(json.dumps(manifest))
+    assert main(["check", "config/config.yaml", "--results", str(results)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(
+        "qvm check: error: config/config.yaml: key 'vehicle' = config/vehicles/lajqi2012.yaml"
+    )
+    assert "were made with another vehicle" in err and "replace_results=true" in err
+    assert (
+        main(["check", "config/config.yaml", "--results", str(results), "--config", "replace_results=true"])
+        == 0
+    )

@@ -304,6 +304,27 @@ def test_delta_of_a_nearly_constant_output_is_finite_and_bounded():
     assert constant["delta"].isna().all() and (constant["note"] != "").all()
 
 
+def test_delta_of_a_degenerate_output_is_nan_with_a_note_not_an_error():
+    # three runs of 512 away from 0 (a tiny study's contact_loss_s): SALib's delta raises
+    # "Singular matrix" on a bootstrap resample without spread; the study gets NaN and a note
+    from SALib.analyze import delta
+
+    from qvm.sensitivity.moment_free import moment_free_indices
+
+    X = sobol_design(ISHIGAMI, 128, second_order=False, seed=5)[:512]
+    Y = np.zeros(X.shape[0])
+    Y[:3] = [0.2, 0.5, 0.9]
+    with pytest.raises(ValueError, match="Singular matrix"):  # SALib itself, called as the stage did
+        delta.analyze(ISHIGAMI, X, Y, num_resamples=10, seed=1)
+    frame = moment_free_indices(ISHIGAMI, X, Y, num_resamples=10, seed=1)
+    for column in ("delta", "delta_conf", "delta_balanced", "S1_delta", "S1_delta_conf"):
+        assert frame[column].isna().all(), column
+    assert frame["pawn_median"].between(0, 1).all()  # PAWN compares CDFs: still defined
+    note = frame["note"][0]
+    assert note.startswith("delta not estimated: ") and "Singular matrix" in note
+    assert "0.59% of the runs differ from its most common value" in note
+
+
 # --- parameter groups (the vehicle file's groups: SALib's problem["groups"]) -------------------
 
 

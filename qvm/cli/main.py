@@ -333,7 +333,7 @@ def _check_command(args) -> int:
     from qvm.study.sources import ConfigSources
 
     overrides = _overrides(args.overrides)
-    sources = ConfigSources.read(args.config, overrides)
+    sources = ConfigSources.read(args.config, overrides, as_given=True)
     config = sources.merged()
     vehicle = None
     if "vehicle" not in overrides and isinstance(config.get("vehicle"), str):

@@ -89,11 +89,13 @@ class ConfigSources:
             _merge(self._origins, _labelled(content, label))
 
     @classmethod
-    def read(cls, files=(), overrides=None) -> ConfigSources:
+    def read(cls, files=(), overrides=None, *, as_given=False) -> ConfigSources:
         """The config files in the order Snakemake merged them, then the ``--config`` overrides.
 
-        Each file is read by :func:`read_config_file` (refused with a :class:`ConfigError`)."""
-        layers = [(_shown(path), read_config_file(path)) for path in files]
+        Each file is read by :func:`read_config_file` (refused with a :class:`ConfigError`) and
+        labelled by its path relative to the working directory (Snakemake's are absolute), or
+        with ``as_given`` as it was given (``qvm check``: as the user typed it)."""
+        layers = [(str(path) if as_given else _shown(path), read_config_file(path)) for path in files]
         if overrides:
             layers.append((OVERRIDES, dict(overrides)))
         return cls(layers)
