@@ -15,7 +15,8 @@ limit (an input that would allocate terabytes fails fast instead of swapping the
 Outcomes: *refused cleanly* (exit 2, one error line on stderr naming the file, no traceback),
 *refused unclearly* (exit 2 but several lines, or not naming the file), *crash* (a traceback,
 another exit status, a timeout or the memory limit), *silently accepted* (exit 0 where a refusal
-was due, or no warning where one was), *warned* (exit 0 with the warning due).
+was due, or no warning where one was), *warned* (the warning due, naming the file; exit 0, or 2
+when the run is refused after it for another reason).
 
 Usage::
 
@@ -92,9 +93,11 @@ def run_case(arguments, named, due):
     tail = "\n".join(err[-3:])
     if "Traceback" in proc.stderr or proc.returncode not in (0, 2):
         return "crash", f"exit {proc.returncode}: {tail}"
+    warned = any(": warning: " in line and (named is None or named in line) for line in err)
+    if due == "warned":  # the warning is what is due; a refusal after it (a step too coarse) is clean too
+        return ("warned" if warned else "silently accepted"), tail
     if proc.returncode == 0:
-        warned = any(": warning: " in line for line in err)
-        return ("warned" if warned and due == "warned" else "silently accepted"), tail
+        return "silently accepted", tail
     errors = [line for line in err if ": error: " in line]
     # argparse prints its usage before the error line; the usage is not a second message
     other = [line for line in err if ": error: " not in line and ": warning: " not in line]

@@ -175,6 +175,11 @@ CONFIG_ERRORS = {
         "into 12288 chunks per speed",
         "expected at most 9999 chunks, sobol.chunk_size >= 2",
     ],
+    "ride_too_many_chunks": [
+        "key 'ride.sobol_time_domain.chunk_size' = 1",
+        "14336 chunks per speed",
+        "expected at most 9999 chunks",
+    ],
     "vehicle_without_ranges": ["key 'vehicle'", "tests/data/vehicle_no_ranges.yaml has no 'ranges'"],
     "road_heights_huge": [
         "key 'road.path'",
@@ -556,3 +561,27 @@ def test_snakemake_refuses_a_bad_config_before_any_job(refused_by_snakemake, ste
 def test_snakemake_message_names_the_config_file(refused_by_snakemake, stem):
     proc, _, _ = refused_by_snakemake(stem)
     assert f"tests/data/bad/config/{stem}.yaml" in proc.stdout + proc.stderr
+
+
+def test_a_repeated_configfile_flag_is_named_with_what_snakemake_drops():
+    # Snakemake's parser keeps the last --configfile (argparse "store"): the workflow says so
+    from qvm.study.sources import repeated_flags
+
+    argv = ["snakemake", "-j1", "--configfile", "a.yaml", "--configfile", "b.yaml", "--config", "x=1"]
+    (line,) = repeated_flags(argv)
+    assert line.startswith(
+        "--configfile given 2 times: Snakemake keeps only the last (b.yaml) and drops a.yaml"
+    )
+    assert line.endswith("expected one --configfile with all of them: --configfile a.yaml b.yaml")
+    assert repeated_flags(["snakemake", "--configfile", "a.yaml", "b.yaml", "-C", "x=1"]) == []
+    assert repeated_flags(["snakemake", "-C", "x=1", "--config=y=2"])[0].startswith("--config given 2 times")
+    common = (ROOT / "workflow" / "rules" / "common.smk").read_text()
+    assert "qvm.study.sources.repeated_flags(sys.argv)" in common  # where the workflow warns
+
+
+def test_snakemake_keeps_only_the_last_configfile():
+    # the behaviour repeated_flags warns about, pinned on the installed Snakemake
+    from snakemake.cli import get_argument_parser
+
+    args = get_argument_parser().parse_args(["--configfile", "a.yaml", "--configfile", "b.yaml"])
+    assert [Path(p).name for p in args.configfile] == ["b.yaml"]

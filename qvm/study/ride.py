@@ -16,6 +16,7 @@ from qvm.road import ISO8608Road, ISO8608Spectrum, RoadError
 from qvm.sensitivity.sobol import n_sobol_samples
 from qvm.study.errors import ConfigError
 from qvm.study.errors import _at as _source  # the layer a key came from, as check_study names it
+from qvm.study.layout import MAX_CHUNKS
 from qvm.vehicle.parameters import PARAMETER_NAMES, VehicleFileError, load_vehicle
 
 __all__ = [
@@ -90,6 +91,15 @@ def check_ride(config: dict, where="config", vehicle=None) -> None:
         ride_spectrum(ride, ride["classes"][0])
     except RoadError as exc:
         raise ConfigError(f"{_source(where, 'ride.band')}: key 'ride.band': {exc}") from None
+    chunks = ride_sobol_chunk_count(ride)
+    if chunks > MAX_CHUNKS:  # the part ids of the time-domain Sobol jobs have four digits
+        std = sobol_time_domain(ride)
+        raise ConfigError(
+            f"{_source(where, 'ride.sobol_time_domain.chunk_size', 'ride.n_base')}: key "
+            f"'ride.sobol_time_domain.chunk_size' = {std['chunk_size']} splits the {std['n_samples']} runs into "
+            f"{chunks} chunks per speed; the chunk ids have four digits: expected at most {MAX_CHUNKS} chunks, "
+            f"ride.sobol_time_domain.chunk_size >= {-(-std['n_samples'] // MAX_CHUNKS)}"
+        )
     try:
         spec = load_vehicle(config["vehicle"] if vehicle is None else vehicle)
     except VehicleFileError as exc:
