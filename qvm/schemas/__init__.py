@@ -240,8 +240,20 @@ def errors(instance, name: str, *at: str) -> list[jsonschema.ValidationError]:
     validator = _Validator(load(name))
     if at:
         validator = validator.evolve(schema=functools.reduce(dict.__getitem__, at, load(name)))
-    found = validator.iter_errors(instance)
+    found = [_alternative(error) for error in validator.iter_errors(instance)]
     return sorted(found, key=_order)
+
+
+def _alternative(error):
+    """For a key with alternatives (``oneOf``: a number or a list), the error of the alternative the
+    value was meant as (jsonschema's best_match: ``-10`` breaks the number's bound, not "valid under
+    none"), keeping the key's description where the alternative has none."""
+    if error.validator not in ("oneOf", "anyOf") or not error.context:
+        return error
+    best = jsonschema.exceptions.best_match([error])
+    if "description" in error.schema and "description" not in best.schema:
+        best.schema = {**best.schema, "description": error.schema["description"]}
+    return best
 
 
 def _order(error):
@@ -281,6 +293,15 @@ def typed_strings(instance, name: str):
 def _typed(value, schema, root):
     if "$ref" in schema:  # a local reference, "#/properties/road"
         schema = functools.reduce(dict.__getitem__, schema["$ref"].lstrip("#/").split("/"), root)
+    alternatives = schema.get("oneOf") or schema.get("anyOf")
+    if alternatives:  # a number or a list (oat.speed_kmh): the alternative of the value's shape
+        shape = "array" if isinstance(value, list) else "object" if isinstance(value, Mapping) else None
+        fits = [alt for alt in alternatives if shape in _types(alt)] if shape else []
+        if fits:
+            return _typed(value, fits[0], root)
+        if isinstance(value, str):
+            kinds = [kind for alt in alternatives for kind in _types(alt)]
+            return value if "string" in kinds else _parsed(value, kinds)
     if isinstance(value, str):
         kinds = _types(schema)
         return value if "string" in kinds else _parsed(value, kinds)
