@@ -29,6 +29,7 @@ layer that reads a file can validate it.
 
 from __future__ import annotations
 
+import collections
 import copy
 import functools
 import math
@@ -251,6 +252,11 @@ def _alternative(error):
     if error.validator not in ("oneOf", "anyOf") or not error.context:
         return error
     best = jsonschema.exceptions.best_match([error])
+    # detached from the alternatives, its path the whole path (a caller may prefix it, as the fleet's)
+    path, schema_path = collections.deque(best.absolute_path), collections.deque(best.absolute_schema_path)
+    best.path = best.relative_path = path  # jsonschema keeps both names of one deque
+    best.schema_path = best.relative_schema_path = schema_path
+    best.parent = None
     if "description" in error.schema and "description" not in best.schema:
         best.schema = {**best.schema, "description": error.schema["description"]}
     return best
