@@ -7,8 +7,9 @@
     Spectral ride figures on an ISO 8608 road; the IRI of a profile (:mod:`qvm.cli.ride`).
 ``qvm optimize``
     Pareto-optimal and robust suspension design over chosen parameters (:mod:`qvm.cli.optimize`).
-``qvm check CONFIG``
-    Validates a study config and its vehicle file and prints the resolved config.
+``qvm check CONFIG... [--config KEY=VALUE...]``
+    Validates a study as the workflow does (:func:`qvm.stages.checks.resolve`), layered as
+    Snakemake layers it, and prints the resolved config.
 ``qvm runs``
     Lists, compares and verifies tracked workflow runs and logs them to MLflow (:mod:`qvm.runs`).
 ``qvm warm-up``
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import warnings
@@ -32,13 +34,15 @@ import yaml
 
 from qvm import schemas
 from qvm.cli import optimize, ride, roads
-from qvm.cli.common import check_speeds, default_speeds, format_table, warn
+from qvm.cli.common import ISSUED, check_speeds, default_speeds, format_table, warn, with_warnings
 from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
 from qvm.road import KMH, ISO8608Road, RoadError, SampledProfile, SineInTime
-from qvm.study.config import load_config, locate_vehicle
+from qvm.study.config import locate_road_files, locate_vehicle
 from qvm.vehicle.parameters import LAJQI2012, VehicleFileError, load_vehicle
 
 __all__ = ["main"]
+
+RESULTS = "results"  # the default results folder of qvm runs and qvm check
 
 
 def _simulate_command(args) -> int:
@@ -51,6 +55,7 @@ def _simulate_command(args) -> int:
         )
     duration = _default_duration(road) if args.duration is None else args.duration
     durations = [roads.run_duration(road, speed, duration, args.dt, "simulate") for speed in speeds]
+    _memory_preflight(args, max(durations))
     # the ride measures (computed in the solver loop, at about twice the cost per step): by
     # default on the random road only, where they are the point and a run lasts long enough to settle
     ride_on = args.comfort or isinstance(road, ISO8608Road)
@@ -86,7 +91,7 @@ def _simulate_command(args) -> int:
         progress.advance(1)
     progress.finish()
     if args.json:
-        print(json.dumps(rows))
+        print(json.dumps(with_warnings(rows)))
     else:
         print(spec.name)
         print(format_table(rows, METRIC_UNITS))
@@ -139,6 +144,18 @@ def _say_if_compiling(spec, args) -> None:
         )
 
 
+def _memory_preflight(args, duration) -> None:
+    """Refuse a run whose time grid would not fit in memory, before allocating it."""
+    from qvm.study.resources import simulate_memory_check
+
+    if not (math.isfinite(duration) and math.isfinite(args.dt) and args.dt > 0 and duration > 0):
+        return  # the solver's own checks name the bad value
+    flags = f"--duration {duration:g} s at --dt {args.dt:g} s"
+    problem = simulate_memory_check(round(duration / args.dt), args.out is not None, flags)
+    if problem:
+        raise ValueError(problem)
+
+
 def _write_series(result, pattern, spec, road, speed):
     from qvm.store import write_table  # pyarrow: only when --out asks for a table
 
@@ -151,9 +168,36 @@ def _write_series(result, pattern, spec, road, speed):
 # --- qvm runs [compare A B | verify RUN | export-mlflow RUN]: the registry of runs (qvm.runs) ---------------------
 
 
+def _results_folder(args) -> None:
+    """Refuse a ``--results`` given that is not a folder (a typo would list "no runs" and exit 0);
+    the default ``results`` may be absent (a fresh project: no runs yet)."""
+    if args.results != RESULTS and not os.path.isdir(args.results):
+        what = "is not a folder" if os.path.exists(args.results) else "does not exist"
+        raise ValueError(
+            f"--results {args.results}: {what}; expected the results folder holding <study>/run.json "
+            "(default: results, in the project root)"
+        )
+
+
+def _dpi(text):
+    """argparse type of ``--dpi``: an integer within the bounds of the config's figures.dpi."""
+    bounds = schemas.load("config")["properties"]["figures"]["properties"]["dpi"]
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer; got {text!r}") from None
+    if not bounds["minimum"] <= value <= bounds["maximum"]:
+        raise argparse.ArgumentTypeError(
+            f"must be within {bounds['minimum']} to {bounds['maximum']} dots per inch (the bounds of figures.dpi "
+            f"in a study config); got {value}"
+        )
+    return value
+
+
 def _runs_list_command(args) -> int:
     from qvm import runs  # pandas: only for the runs commands
 
+    _results_folder(args)
     registry = runs.build_registry(args.results)
     print(runs.format_registry(registry))
     if not args.no_write and not registry.empty:  # no runs, no registry (and no results/ made)
@@ -165,6 +209,7 @@ def _runs_list_command(args) -> int:
 def _runs_compare_command(args) -> int:
     from qvm import runs  # pandas: only for the runs commands
 
+    _results_folder(args)
     comparison = runs.compare_runs(args.a, args.b, args.results)
     print(runs.format_comparison(comparison), end="")
     if args.figure:
@@ -176,6 +221,7 @@ def _runs_compare_command(args) -> int:
 def _runs_verify_command(args) -> int:
     from qvm import runs  # pandas: only for the runs commands
 
+    _results_folder(args)
     result = runs.verify_run(args.run, args.results)
     print(result)
     return 0 if result.ok else 1
@@ -184,6 +230,7 @@ def _runs_verify_command(args) -> int:
 def _runs_export_mlflow_command(args) -> int:
     from qvm.runs import mlflow  # mlflow: an optional extra, only for export-mlflow
 
+    _results_folder(args)
     print(mlflow.export_run(args.run, args.results, args.tracking_uri))
     return 0
 
@@ -201,7 +248,7 @@ def _add_runs_parser(subparsers) -> None:
     runs = subparsers.add_parser(
         "runs", help="list tracked runs and write results/runs.parquet; compare or verify runs"
     )
-    results_option(runs, "results")
+    results_option(runs, RESULTS)
     runs.add_argument("--no-write", action="store_true", help="do not write results/runs.parquet")
     runs.set_defaults(func=_runs_list_command)
     sub = runs.add_subparsers(dest="runs_command")
@@ -209,7 +256,12 @@ def _add_runs_parser(subparsers) -> None:
     compare.add_argument("a", help="run A: a study name (its current run), a run id or a unique prefix")
     compare.add_argument("b", help="run B")
     compare.add_argument("--figure", help="also write a PNG of both runs' ST indices per metric and speed")
-    compare.add_argument("--dpi", type=int, default=120, help="resolution of the figure (default 120)")
+    compare.add_argument(
+        "--dpi",
+        type=_dpi,
+        default=120,
+        help="resolution of the figure, 50 to 600 [dots per inch] (default 120)",
+    )
     results_option(compare, argparse.SUPPRESS)
     compare.set_defaults(func=_runs_compare_command)
     verify = sub.add_parser("verify", help="check a run's files against the sha256 in its manifest")
@@ -256,9 +308,42 @@ def _add_warm_up_parser(subparsers) -> None:
     ).set_defaults(func=_warm_up_command)
 
 
+def _overrides(given) -> dict:
+    """The ``--config KEY=VALUE`` overrides of ``qvm check``, parsed as Snakemake parses its own."""
+    if not given:
+        return {}
+    if len(given) > 1:
+        warn(
+            "check",
+            f"--config given {len(given)} times: Snakemake keeps only the last ({' '.join(given[-1])}), and "
+            f"so does qvm check; the others are dropped: expected one --config with every KEY=VALUE",
+        )
+    from snakemake.cli import parse_config  # Snakemake's own parser of --config: import on use
+
+    try:
+        return parse_config(given[-1])
+    except ValueError as exc:
+        raise ValueError(
+            f"--config {' '.join(given[-1])}: {exc}; expected KEY=VALUE, e.g. speeds_kmh=[20,40]"
+        ) from None
+
+
 def _check_command(args) -> int:
-    config = load_config(*args.config)
-    print(f"# {', '.join(args.config)}: valid; vehicle file {locate_vehicle(config, *args.config)}")
+    from qvm.stages.checks import resolve  # the workflow's validation path (pandas for the guard)
+    from qvm.study.sources import ConfigSources
+
+    overrides = _overrides(args.overrides)
+    sources = ConfigSources.read(args.config, overrides, as_given=True)
+    config = sources.merged()
+    vehicle = None
+    if "vehicle" not in overrides and isinstance(config.get("vehicle"), str):
+        vehicle = locate_vehicle(config, *args.config)  # from the config file's folder up, too
+    road_files = (
+        {} if "road" in overrides or "roads" in overrides else locate_road_files(config, *args.config)
+    )
+    resolve(config, sources, results_dir=args.results, vehicle=vehicle, road_files=road_files)
+    shown = vehicle or config["vehicle"]
+    print(f"# {sources}: valid; vehicle file {shown}")
     print(yaml.safe_dump(config, sort_keys=False), end="")
     return 0
 
@@ -266,20 +351,36 @@ def _check_command(args) -> int:
 def _add_check_parser(subparsers) -> None:
     check = subparsers.add_parser(
         "check",
-        help="validate a study config and its vehicle file; print the resolved config",
-        description="Validate a study config (qvm/schemas/config.schema.yaml, then the cross-key rules) "
-        "and its vehicle file (qvm/schemas/vehicle.schema.yaml), and print the config with the "
-        "schema's defaults filled in as YAML. A relative 'vehicle' path is looked up in the working "
-        "directory first and, if absent there, in the config file's folder and each of its parents "
-        "(the project root, where Snakemake runs, for config/config.yaml). Several files are layered "
-        "as Snakemake layers the Snakefile's config/config.yaml and each --configfile, e.g. "
-        "'qvm check config/config.yaml config/studies/passenger_car.yaml'. Exits 0 if valid, else "
-        "prints the file, the key and the rule broken to stderr and exits 2.",
+        help="validate a study config and its vehicle file as the workflow does; print the resolved config",
+        description="Validate a study as the workflow does before any job (qvm.stages.checks.resolve): "
+        "the config's schema (qvm/schemas/config.schema.yaml), the cross-key rules, the vehicle file "
+        "(qvm/schemas/vehicle.schema.yaml) and road profiles, unit slips (an error unless "
+        "accept_implausible_units: true), and the guard of the study's earlier results. Prints the "
+        "config with the schema's defaults filled in as YAML. Several files are layered as Snakemake "
+        "layers the Snakefile's config/config.yaml and each --configfile, then the --config overrides: "
+        "'qvm check config/config.yaml config/studies/passenger_car.yaml --config study=x "
+        "speeds_kmh=[20,40]'. A relative 'vehicle' path is looked up in the working directory first and, "
+        "if absent there, in the config file's folder and each of its parents. Exits 0 if valid, else "
+        "prints the file (or --config), the key and the rule broken to stderr and exits 2.",
     )
     check.add_argument(
         "config",
         nargs="+",
         help="study config file(s) (YAML), merged in order, e.g. config/config.yaml config/studies/x.yaml",
+    )
+    check.add_argument(
+        "--config",
+        dest="overrides",
+        nargs="+",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override keys as snakemake --config does, after the files, e.g. --config study=x "
+        "'speeds_kmh=[20, 40]' simulation={dt: 0.0005}",
+    )
+    check.add_argument(
+        "--results",
+        default=RESULTS,
+        help="the results folder whose <study>/run.json guards the study's vehicle (default: results)",
     )
     check.set_defaults(func=_check_command)
 
@@ -335,7 +436,9 @@ def _add_simulate_parser(subparsers, tires) -> None:
         "--json",
         action="store_true",
         help="print the metrics as JSON: a list with one object per speed, keys speed_kmh and every "
-        "metric; with the ride measures also settling_time [s] and " + ", ".join(RIDE_METRIC_UNITS),
+        "metric; with the ride measures also settling_time [s] and " + ", ".join(RIDE_METRIC_UNITS) + "; "
+        "and warnings: the warnings that apply to the run (a unit slip, a run that leaves the road), "
+        "as printed on stderr",
     )
     sim.set_defaults(func=_simulate_command)
 
@@ -357,6 +460,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    ISSUED.clear()  # the warnings of this command (--json lists them)
     with warnings.catch_warnings():
         # qvm's warnings (PlausibilityWarning) as one line on stderr, not with a source line
         warnings.filterwarnings("default", category=UserWarning)

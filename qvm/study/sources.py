@@ -20,11 +20,11 @@ from __future__ import annotations
 import copy
 import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 
-from qvm.vehicle.parameters import read_yaml
+from qvm import schemas
+from qvm.study.errors import ConfigError
 
-__all__ = ["OVERRIDES", "ConfigSources", "workflow_sources"]
+__all__ = ["OVERRIDES", "ConfigError", "ConfigSources", "repeated_flags", "workflow_sources"]
 
 OVERRIDES = "--config"  # the label of the command-line overrides in messages
 
@@ -42,10 +42,27 @@ def _shown(path) -> str:
     return str(path) if relative.startswith("..") else relative
 
 
-def _read(path) -> Mapping:
-    """A config file's content; Snakemake read it already, so it is a mapping (else: nothing)."""
-    content = read_yaml(Path(path).read_text())
-    return content if isinstance(content, Mapping) else {}
+def read_config_file(path) -> dict:
+    """A study config file's content, a mapping; refused naming the file otherwise.
+
+    Read by :func:`qvm.schemas.read_yaml_file`: not text, not YAML, an alias, a key twice or a
+    ``!!python`` tag is refused, as is a file that holds no mapping (empty, a list, a string).
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file.
+    """
+    try:
+        content = schemas.read_yaml_file(path, "config file")
+    except schemas.YamlFileError as exc:
+        raise ConfigError(str(exc)) from None
+    if not isinstance(content, dict):
+        got = "an empty file" if content is None else f"a {type(content).__name__}"
+        raise ConfigError(
+            f"{_shown(path)}: expected a mapping of study keys (study: ..., vehicle: ...); got {got}"
+        )
+    return content
 
 
 def _labelled(value, label: str):
@@ -72,9 +89,13 @@ class ConfigSources:
             _merge(self._origins, _labelled(content, label))
 
     @classmethod
-    def read(cls, files=(), overrides=None) -> ConfigSources:
-        """The config files in the order Snakemake merged them, then the ``--config`` overrides."""
-        layers = [(_shown(path), _read(path)) for path in files]
+    def read(cls, files=(), overrides=None, *, as_given=False) -> ConfigSources:
+        """The config files in the order Snakemake merged them, then the ``--config`` overrides.
+
+        Each file is read by :func:`read_config_file` (refused with a :class:`ConfigError`) and
+        labelled by its path relative to the working directory (Snakemake's are absolute), or
+        with ``as_given`` as it was given (``qvm check``: as the user typed it)."""
+        layers = [(str(path) if as_given else _shown(path), read_config_file(path)) for path in files]
         if overrides:
             layers.append((OVERRIDES, dict(overrides)))
         return cls(layers)
@@ -117,8 +138,11 @@ class ConfigSources:
 
         One source for all: its label (``config/studies/x.yaml``, ``--config``); several: each
         with its keys (``config/config.yaml (simulation.dt, road.length); --config (speeds_kmh)``,
-        ``default`` where no layer set the key); none set any: every layer, in merge order.
+        ``default`` where no layer set the key); none set any: every layer, in merge order. A
+        single layer is named alone: every value is its own or the schema's default.
         """
+        if len(self.layers) == 1:
+            return self.layers[0][0]
         found = [self.origin(key) for key in keys]
         if not any(found):
             return str(self)
@@ -144,6 +168,43 @@ def workflow_sources(workflow) -> ConfigSources:
     given = list(workflow.overwrite_configfiles)
     own = [] if settings.replace_workflow_config else workflow.configfiles[len(given) :]
     return ConfigSources.read([*own, *given], settings.config)
+
+
+# Snakemake's flags whose values (nargs) a second occurrence replaces: argparse's "store" keeps
+# the last, so `--configfile a.yaml --configfile b.yaml` reads b.yaml alone
+REPEATABLE_FLAGS = {"--configfile": ("--configfile", "--configfiles"), "--config": ("--config", "-C")}
+
+
+def repeated_flags(argv) -> list[str]:
+    """A warning for each of Snakemake's ``--configfile`` and ``--config`` given more than once in
+    ``argv`` (the command line, ``sys.argv``), whose earlier values Snakemake drops silently.
+
+    Returns
+    -------
+    list of str
+        One line each, naming what is dropped and the form that keeps all; empty if none.
+    """
+    argv = list(argv)
+    found = []
+    for name, spellings in REPEATABLE_FLAGS.items():
+        groups = []  # the values after each occurrence, up to the next option
+        for i, token in enumerate(argv):
+            flag, _, inline = token.partition("=") if token.startswith("--") else (token, "", "")
+            if flag in spellings:
+                values = [inline] if inline else []
+                for value in argv[i + 1 :]:
+                    if value.startswith("-"):
+                        break
+                    values.append(value)
+                groups.append(values)
+        if len(groups) > 1:
+            dropped = " ".join(v for values in groups[:-1] for v in values)
+            every = " ".join(v for values in groups for v in values)
+            found.append(
+                f"{name} given {len(groups)} times: Snakemake keeps only the last ({' '.join(groups[-1])}) and "
+                f"drops {dropped}; expected one {name} with all of them: {name} {every}"
+            )
+    return found
 
 
 def _labelled_leaves(node):

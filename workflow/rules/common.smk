@@ -5,6 +5,7 @@ from pathlib import Path
 
 from snakemake.utils import min_version
 
+import qvm.schemas
 import qvm.stages.checks
 import qvm.study.config
 import qvm.study.layout
@@ -35,6 +36,9 @@ def config_sources():
 # study's existing results. A refusal is printed as its message alone and exits 2: an exception
 # raised here would be printed with this file's name and line, and a traceback, as if the
 # workflow were at fault.
+# a second --configfile (or --config) replaces the first in Snakemake's parser: say so
+for _line in qvm.study.sources.repeated_flags(sys.argv):
+    print(f"Config warning: {_line}", file=sys.stderr)
 try:
     qvm.stages.checks.resolve(config, config_sources())
 except qvm.study.config.ConfigError as exc:
@@ -68,7 +72,7 @@ SCRIPTS = "../scripts"
 
 # The parts of the vehicle file each stage uses, passed as params so that Snakemake reruns a
 # stage when its part changes and only then (an input file would rerun every stage).
-VEHICLE_DATA = qvm.vehicle.parameters.read_yaml(Path(config["vehicle"]).read_text())
+VEHICLE_DATA = qvm.schemas.read_yaml_file(config["vehicle"], "vehicle file")
 
 
 def vehicle_part(*keys):
