@@ -38,6 +38,8 @@ from qvm.cli.common import ISSUED, check_speeds, default_speeds, format_table, w
 from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
 from qvm.road import KMH, ISO8608Road, RoadError, SampledProfile, SineInTime
 from qvm.study.config import locate_road_files, locate_vehicle
+from qvm.study.resources import simulate_memory_check
+from qvm.study.sources import ConfigSources
 from qvm.vehicle.parameters import LAJQI2012, VehicleFileError, load_vehicle
 
 __all__ = ["main"]
@@ -146,7 +148,6 @@ def _say_if_compiling(spec, args) -> None:
 
 def _memory_preflight(args, duration) -> None:
     """Refuse a run whose time grid would not fit in memory, before allocating it."""
-    from qvm.study.resources import simulate_memory_check
 
     if not (math.isfinite(duration) and math.isfinite(args.dt) and args.dt > 0 and duration > 0):
         return  # the solver's own checks name the bad value
@@ -330,7 +331,6 @@ def _overrides(given) -> dict:
 
 def _check_command(args) -> int:
     from qvm.stages.checks import resolve  # the workflow's validation path (pandas for the guard)
-    from qvm.study.sources import ConfigSources
 
     overrides = _overrides(args.overrides)
     sources = ConfigSources.read(args.config, overrides, as_given=True)

@@ -24,7 +24,7 @@ from qvm.cli import roads
 from qvm.cli.common import ISSUED, check_speeds, default_speeds, format_table, warn, with_warnings
 from qvm.measures import comfort
 from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_UNITS
-from qvm.measures.iri import INITIAL_LENGTH, INITIAL_STATES, IRIWarning
+from qvm.measures.iri import INITIAL_LENGTH, INITIAL_STATES, IRIWarning, iri
 from qvm.measures.spectral import STATIONARY_METRICS, settling_time, stationary_rms
 from qvm.road import RoadError
 from qvm.vehicle.parameters import LAJQI2012, load_vehicle
@@ -200,7 +200,6 @@ def add_ride_parser(subparsers, tires) -> None:
 
 
 def _iri_command(args) -> int:
-    from qvm.measures.iri import iri  # scipy.signal: only for qvm iri
 
     if not (math.isfinite(args.initial_length) and args.initial_length > 0):
         raise RoadError(

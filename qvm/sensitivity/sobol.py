@@ -19,6 +19,7 @@ from statistics import NormalDist
 import numpy as np
 import pandas as pd
 
+from qvm.sensitivity.sizes import LEVELS, n_sobol_samples
 from qvm.vehicle.distributions import Distribution
 from qvm.vehicle.parameters import PARAMETER_NAMES, VehicleSpec
 
@@ -35,8 +36,6 @@ __all__ = [
     "sobol_design",
     "sobol_indices",
 ]
-
-LEVELS = ("lower", "reference", "upper")
 
 
 def oat_design(spec: VehicleSpec) -> pd.DataFrame:
@@ -118,12 +117,6 @@ def design_runs(problem: dict, n_base: int, second_order: bool) -> int:
 def _check_ranges(spec: VehicleSpec) -> None:
     if not spec.ranges:
         raise ValueError(f"vehicle '{spec.name}' has no 'ranges'; a sensitivity study needs them")
-
-
-def n_sobol_samples(n_base: int, num_vars: int, second_order: bool) -> int:
-    """Model runs of Saltelli's scheme: N (2D + 2) with second order, N (D + 2) without
-    (D the factors: the groups of a grouped problem, :func:`design_runs`)."""
-    return n_base * (2 * num_vars + 2 if second_order else num_vars + 2)
 
 
 def sobol_design(problem: dict, n_base: int, *, second_order=True, seed=None) -> np.ndarray:

@@ -42,7 +42,7 @@ from qvm.road import (
 from qvm.road.config import file_sha256 as _file_sha256
 from qvm.road.profile import warn_unit_slip
 from qvm.schemas import PlausibilityWarning
-from qvm.sensitivity.sobol import n_sobol_samples
+from qvm.sensitivity.sizes import n_sobol_samples
 from qvm.study.errors import ConfigError, _at
 from qvm.study.layout import MAX_CHUNKS, oat_speeds, speed_label_problem
 from qvm.study.optimize import check_optimize

@@ -28,7 +28,7 @@ from typing import NamedTuple
 
 from qvm.kernels.layout import LANES  # the kernel's lane count, without numba
 from qvm.measures.columns import CHANNEL_UNITS, METRIC_NAMES
-from qvm.sensitivity.sobol import LEVELS, n_sobol_samples
+from qvm.sensitivity.sizes import LEVELS, n_sobol_samples
 from qvm.study.config import decimation
 from qvm.study.layout import oat_speeds
 from qvm.study.ride import _chunk_runs, ride_sobol_chunk_peak_mb, ride_stored_values, sobol_time_domain

@@ -13,7 +13,7 @@ from qvm.measures.columns import METRIC_UNITS, RIDE_METRIC_NAMES, RIDE_METRIC_UN
 from qvm.measures.comfort import MTVV_WINDOW, WK_PARAMETERS
 from qvm.measures.spectral import STATIONARY_METRICS, settling_time
 from qvm.road import ISO8608Road, ISO8608Spectrum, RoadError
-from qvm.sensitivity.sobol import n_sobol_samples
+from qvm.sensitivity.sizes import n_sobol_samples
 from qvm.study.errors import ConfigError
 from qvm.study.errors import _at as _source  # the layer a key came from, as check_study names it
 from qvm.study.layout import MAX_CHUNKS
