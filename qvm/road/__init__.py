@@ -14,8 +14,9 @@ there. One module per kind of road:
 * :mod:`qvm.road.config`: the road of a study config (``road: {type: bumps | iso8608 | csv}``),
   :func:`road_from_config`.
 
-May import: nothing else of qvm. A road knows no vehicle, solver or study (its own
-:mod:`.config` reads the ``road`` key of a study config into a road).
+May import: :mod:`qvm.schemas` (the YAML reader, the plausibility warning). A road knows no
+vehicle, solver or study (its own :mod:`.config` reads the ``road`` key of a study config into a
+road).
 
 References
 ----------
