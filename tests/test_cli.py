@@ -341,7 +341,8 @@ def test_check_and_json_from_an_installed_wheel(repo_root, tmp_path):
     assert (target / "qvm" / "schemas" / "config.schema.yaml").is_file()
     assert (target / "qvm" / "schemas" / "vehicle.schema.yaml").is_file()
     assert yaml.safe_load(check.stdout)["study"] == "lajqi2012"
-    (empty / "bad.yaml").write_text("study: ../x\nvehicle: config/vehicles/lajqi2012.yaml\n")
+    vehicle = repo_root / "config" / "vehicles" / "lajqi2012.yaml"
+    (empty / "bad.yaml").write_text(f"study: ../x\nvehicle: {vehicle}\n")
     bad = run("check", "bad.yaml")
     assert bad.returncode == 2 and "key 'study'" in bad.stderr and "Traceback" not in bad.stderr
     simulated = run("simulate", "--speed", "10", "--json")

@@ -339,7 +339,7 @@ def test_snakemake_prints_a_refusal_alone_naming_its_layer(project):
 
 @pytest.mark.slow
 def test_snakemake_names_a_vehicle_file_given_as_a_configfile(project):
-    run = _dry_run(project, "--configfile", CAR)
+    run = _dry_run(project, CAR)  # --configfile tiny.yaml CAR: one flag, both files read
     assert run.returncode == 2
     assert run.stderr.startswith(f"Config error: {CAR}: this looks like a vehicle file")
 
