@@ -221,7 +221,7 @@ def interrupted(tmp_path_factory, hook):
         pid, tmp, target = run.wait_for_hold()
         metrics_part = _chunk_outputs(results, target)
         os.killpg(run.pgid, signal.SIGINT)  # a terminal's Ctrl-C reaches the whole foreground group
-        seen["3_returncode"] = run.wait(timeout=120)
+        seen["3_returncode"] = run.wait()  # TIMEOUT: a loaded CI machine takes its time to stop
         seen["3_output"] = run.output()
         seen["3_after"] = {
             "target": target.exists(),

@@ -68,7 +68,7 @@ def test_an_edit_of_an_inlined_module_recompiles_and_an_unchanged_tree_reuses(pa
     assert again == {**first, "hits": 1, "misses": 0}
     assert _index_files(package) == index
 
-    forces = package / "forces.py"
+    forces = package / "vehicle" / "forces.py"
     text = forces.read_text()
     edited = text.replace(
         "return f_static + k_t * (z_r - z_u)", "return 2.0 * (f_static + k_t * (z_r - z_u))"

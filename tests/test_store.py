@@ -60,6 +60,9 @@ def test_metrics_and_parameters_have_units(tmp_path):
         "max_travel": "m",
         "contact_loss_s": "s",
         "contact_loss_events": "1",
+        "max_compression": "m",
+        "max_extension": "m",
+        "peak_dlc": "1",
     }
 
 

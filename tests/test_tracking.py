@@ -25,6 +25,7 @@ import yaml
 
 from qvm import runs
 from qvm.cli.main import main
+from qvm.measures.columns import METRIC_NAMES
 from qvm.runs import integrity
 from qvm.store import read_table, read_units, write_table
 
@@ -427,7 +428,9 @@ def test_tyre_models_are_kept_apart(tmp_path, monkeypatch):
 
     comparison = runs.compare_runs("a", "b", results)
     assert [key for key, _, _ in comparison.config] == ["study"]
-    assert len(comparison.metrics) == 4 * 7 and list(dict.fromkeys(comparison.metrics["tire"])) == [
+    assert len(comparison.metrics) == 4 * len(METRIC_NAMES) and list(
+        dict.fromkeys(comparison.metrics["tire"])
+    ) == [
         "linear",
         "liftoff",
     ]
@@ -474,7 +477,7 @@ def test_manifest_records_the_run(project, second):
     # headline metrics and indices
     (row,) = m["headline"]["reference"]
     assert row["speed_kmh"] == 40 and row["peak_body_acc"] > 0 and row["min_tire_force"] < 0
-    assert len(m["indices"]) == 6 * 5 and len(m["top_indices"]) == 6
+    assert len(m["indices"]) == 7 * 5 and len(m["top_indices"]) == 7  # 7 Sobol metrics, 5 parameters
     assert all(t["parameter"] == t["ranking"][0] for t in m["top_indices"])
 
 
@@ -550,8 +553,8 @@ def test_compare_reports_exactly_the_keys_that_differ(project, capsys, tmp_path)
     assert {key for key, _, _ in comparison.vehicle} == expected
     assert {"parameters.k_s", "ranges.k_s", "name"} <= expected
     assert comparison.versions == [] and comparison.sampling == []
-    assert len(comparison.metrics) == 7 and comparison.metrics[["A", "B"]].notna().all().all()
-    assert len(comparison.indices) == 30
+    assert len(comparison.metrics) == len(METRIC_NAMES) and comparison.metrics[["A", "B"]].notna().all().all()
+    assert len(comparison.indices) == 7 * 5  # the default config's sobol.metrics x 5 parameters
     assert np.allclose(
         comparison.indices["B - A"], comparison.indices["ST_B"] - comparison.indices["ST_A"], equal_nan=True
     )
