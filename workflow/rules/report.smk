@@ -40,7 +40,9 @@ rule paper_figures:
         ),
         # Figs 12-14 at the other speeds of oat.speed_kmh, speed by speed
         oat_more=[
-            report(path, caption="../report/oat_speeds.rst", category="3 One at a time")
+            report(
+                path, caption="../report/oat_speeds.rst", category="3 One at a time"
+            )
             for path in oat_figures_more()
         ],
     log:
