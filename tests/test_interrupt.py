@@ -100,10 +100,16 @@ class Held:
         self.cwd = Path(cwd)
         self.flag = Path(flag)
         self.log = Path(log)
-        with self.log.open("w") as out:
-            self.proc = subprocess.Popen(
-                args, cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True
-            )
+        # the processes of a terminal take Ctrl-C; a suite started in the background by a
+        # non-interactive shell (`pytest &`) has SIGINT ignored, which its children would inherit
+        previous = signal.signal(signal.SIGINT, signal.SIG_DFL)
+        try:
+            with self.log.open("w") as out:
+                self.proc = subprocess.Popen(
+                    args, cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True
+                )
+        finally:
+            signal.signal(signal.SIGINT, previous)
         self.pgid = self.proc.pid
 
     def wait_for_hold(self):
