@@ -101,16 +101,25 @@ def _same_stat(st: os.stat_result, record: dict) -> bool:
     )
 
 
+def _mismatch(path: Path, st: os.stat_result, record: dict) -> tuple[str | None, bool]:
+    """Why a file no longer holds the bytes of its record (None while it does), and whether that
+    took hashing it: the size first, then the times, and the sha256 only when the times differ."""
+    if st.st_size != record.get("size"):
+        return _size_reason(st.st_size, record), False
+    if _same_stat(st, record):
+        return None, False
+    if file_sha256(path) != record.get("sha256"):
+        return f"its sha256 differs from the one run {record.get('written_by')} recorded (same size)", True
+    return None, True
+
+
 def carried_record(path: Path, record: dict) -> tuple[dict | None, str | None]:
     """A file that this run did not write, against its record: ``(record to keep, None)`` while
     its bytes are the recorded ones (times refreshed), else ``(None, reason)``."""
     st = path.stat()
-    if st.st_size != record.get("size"):
-        return None, _size_reason(st.st_size, record)
-    if _same_stat(st, record):
-        return record, None
-    if file_sha256(path) != record.get("sha256"):
-        return None, f"its sha256 differs from the one run {record.get('written_by')} recorded (same size)"
+    reason, _ = _mismatch(path, st, record)
+    if reason:
+        return None, reason
     return {**record, "mtime_ns": st.st_mtime_ns, "ctime_ns": st.st_ctime_ns}, None
 
 
@@ -287,16 +296,8 @@ def check_study(study_dir, *, repair: bool = True, now=None) -> IntegrityCheck:
         except FileNotFoundError:
             continue  # missing: Snakemake rebuilds it
         result.checked += 1
-        if st.st_size != record.get("size"):
-            reason = _size_reason(st.st_size, record)
-        elif not _same_stat(st, record):
-            result.hashed += 1
-            same = file_sha256(path) == record.get("sha256")
-            reason = (
-                None if same else f"its sha256 differs from the one run {record.get('written_by')} recorded"
-            )
-        else:
-            reason = None
+        reason, hashed = _mismatch(path, st, record)
+        result.hashed += hashed
         if reason and rewritten_by(path, interrupted) is None:  # a killed run's job may have rewritten it
             result.damaged.append(Damage(rel, reason))
     for path in sorted(study_dir.rglob("*.parquet")):
