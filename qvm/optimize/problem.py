@@ -150,6 +150,15 @@ def _label(labels, key):
     return labels.get(key, key)
 
 
+def _check_known(label: str, names, known, kind: str) -> None:
+    """Each of ``names`` is one of ``known`` and named once; else OptimizeError naming ``label``."""
+    for name in names:
+        if name not in known:
+            raise OptimizeError(f"{label}: '{name}' is not {kind}; expected one of {', '.join(known)}")
+    if len(set(names)) != len(names):
+        raise OptimizeError(f"{label}: {kind} named twice in {list(names)}")
+
+
 @dataclass(frozen=True)
 class DesignProblem:
     """What to vary, what to minimise, under which constraints and where.
@@ -255,26 +264,12 @@ class DesignProblem:
         L = self.labels
         if not vary:
             raise OptimizeError(f"{_label(L, 'vary')}: expected one or more of {', '.join(PARAMETER_NAMES)}")
-        for name in vary:
-            if name not in PARAMETER_NAMES:
-                raise OptimizeError(
-                    f"{_label(L, 'vary')}: '{name}' is not a parameter; expected one of "
-                    f"{', '.join(PARAMETER_NAMES)}"
-                )
-        if len(set(vary)) != len(vary):
-            raise OptimizeError(f"{_label(L, 'vary')}: a parameter named twice in {list(vary)}")
+        _check_known(_label(L, "vary"), vary, PARAMETER_NAMES, "a parameter")
         if not 1 <= len(objectives) <= MAX_OBJECTIVES:
             raise OptimizeError(
                 f"{_label(L, 'objectives')}: expected 1 to {MAX_OBJECTIVES} metrics; got {list(objectives)}"
             )
-        for name in objectives:
-            if name not in ALL_METRIC_UNITS:
-                raise OptimizeError(
-                    f"{_label(L, 'objectives')}: '{name}' is not a metric; expected one of "
-                    f"{', '.join(ALL_METRIC_UNITS)}"
-                )
-        if len(set(objectives)) != len(objectives):
-            raise OptimizeError(f"{_label(L, 'objectives')}: a metric named twice in {list(objectives)}")
+        _check_known(_label(L, "objectives"), objectives, ALL_METRIC_UNITS, "a metric")
         for c in self.constraints:
             if not isinstance(c, Constraint | Reliability):
                 raise OptimizeError(f"{_label(L, 'constraints')}: expected parsed constraints; got {c!r}")
